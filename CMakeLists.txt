@@ -29,7 +29,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
 ament_python_install_package(gearbox_sim)
 ament_python_install_package(gearbox_diagnostics)
 
-# The fixed-step RK4 kernel of the 26-DOF model, loaded by gearbox_sim.integrator via ctypes.
+# The fixed-step RK4 kernel of the 26-DOF model, loaded by gearbox_sim.kernel.integrator via ctypes.
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/gearbox_kernel.c")
   add_library(gearbox_kernel SHARED src/gearbox_kernel.c)
   target_compile_options(gearbox_kernel PRIVATE -O3 -fno-math-errno -Wall -Wextra)
@@ -39,12 +39,12 @@ endif()
 
 # Executables for `ros2 run gearbox <name>`: tiny launchers generated from one template.
 set(GEARBOX_EXECUTABLES
-  "simulator=gearbox_sim.simulator_node"
-  "diagnostics=gearbox_diagnostics.diagnostics_node"
-  "recorder=gearbox_sim.recorder_node"
-  "replay=gearbox_sim.replay_node"
-  "bringup=gearbox_sim.bringup"
-  "gearbox=gearbox_sim.cli")
+  "simulator=gearbox_sim.nodes.simulator"
+  "diagnostics=gearbox_diagnostics.nodes.diagnostics"
+  "recorder=gearbox_sim.nodes.recorder"
+  "replay=gearbox_sim.nodes.replay"
+  "bringup=gearbox_sim.app.bringup"
+  "gearbox=gearbox_sim.app.gearbox")
 foreach(entry ${GEARBOX_EXECUTABLES})
   string(REPLACE "=" ";" parts "${entry}")
   list(GET parts 0 exe_name)

@@ -25,5 +25,5 @@ setup(
         ("share/gearbox/msg", glob("msg/*.msg")),
     ],
     install_requires=["numpy", "scipy", "PyYAML", "mcap", "zstandard", "matplotlib"],
-    entry_points={"console_scripts": ["gearbox = gearbox_sim.cli:main"]},
+    entry_points={"console_scripts": ["gearbox = gearbox_sim.app.gearbox:main"]},
 )

@@ -31,10 +31,10 @@ from scipy.integrate import solve_ivp  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from gearbox_sim import dynamics  # noqa: E402
+from gearbox_sim.model import dynamics  # noqa: E402
 from gearbox_sim.config import load_config  # noqa: E402
-from gearbox_sim.integrator import Integrator  # noqa: E402
-from gearbox_sim.simulation import Simulation  # noqa: E402
+from gearbox_sim.kernel.integrator import Integrator  # noqa: E402
+from gearbox_sim.simulation.driver import Simulation  # noqa: E402
 
 FS = 50000.0
 W1 = dynamics.NDOF + dynamics.TH1
@@ -83,7 +83,7 @@ def memory_60s():
     """Peak RSS (MB) of a separate process simulating 60 s in chunks, and its wall time."""
     code = ("import resource, sys, time; sys.path.insert(0, %r)\n"
             "from gearbox_sim.config import load_config\n"
-            "from gearbox_sim.simulation import Simulation\n"
+            "from gearbox_sim.simulation.driver import Simulation\n"
             "sim = Simulation(load_config()); t = time.process_time()\n"
             "while sim.time < 60.0: sim.advance()\n"
             "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,"

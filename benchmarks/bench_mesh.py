@@ -23,9 +23,9 @@ from scipy.integrate import quad
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from gearbox_sim.config import load_config  # noqa: E402
-from gearbox_sim.geometry import meshes_from_config  # noqa: E402
-from gearbox_sim.mesh import build_mesh_tables  # noqa: E402
-from gearbox_sim.mesh_stiffness import tooth_compliance  # noqa: E402
+from gearbox_sim.model.geometry import meshes_from_config  # noqa: E402
+from gearbox_sim.model.mesh import build_mesh_tables  # noqa: E402
+from gearbox_sim.model.mesh_stiffness import tooth_compliance  # noqa: E402
 
 
 def quad_compliance(gear, roll, E, nu):

@@ -45,8 +45,8 @@ SIM_RATE_NOTE = "simulator at real time, 50 kHz: 60 msg/s (3 per 50 ms chunk), ~
 
 
 def _chunk_messages(n_chunks, n=2500):
-    from gearbox_sim import messages
-    from gearbox_sim.chunk import SensorChunk
+    from gearbox_sim.interfaces import messages
+    from gearbox_sim.sensors.chunk import SensorChunk
 
     rng = np.random.default_rng(0)
     out = []
@@ -63,7 +63,7 @@ def _payload(kind, count):
     """[(topic, CDR bytes, type)] of a payload kind."""
     from rclpy.serialization import serialize_message
 
-    from gearbox_sim import ros_types
+    from gearbox_sim.interfaces import ros_types
 
     if kind == "chunks":
         msgs = _chunk_messages(count // 3)
@@ -79,7 +79,7 @@ def publisher(kind, count, wait):
     import rclpy
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    from gearbox_sim import ros_types
+    from gearbox_sim.interfaces import ros_types
 
     rclpy.init()
     node = rclpy.create_node("bench_pub")
@@ -125,7 +125,7 @@ def sink(kind, count, timeout):
     import rclpy
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    from gearbox_sim import ros_types
+    from gearbox_sim.interfaces import ros_types
 
     rclpy.init()
     node = rclpy.create_node("bench_sink")
@@ -157,7 +157,7 @@ def sink(kind, count, timeout):
 
 # -- measurements --------------------------------------------------------------------------
 def _env():
-    from gearbox_sim.simulator_node import configure_dds
+    from gearbox_sim.nodes.simulator import configure_dds
 
     env = dict(os.environ)
     configure_dds(env)   # 10 ms heartbeats, as the simulator: acknowledgements come quickly
@@ -207,7 +207,7 @@ def bench_pair(kind, count, env):
     tmp = tempfile.mkdtemp(prefix="bench-rec-")
     path = os.path.join(tmp, "bag")
     regex = "^/(gearbox|bench)/"
-    rec = subprocess.Popen([sys.executable, "-m", "gearbox_sim.recorder_node", "--ros-args",
+    rec = subprocess.Popen([sys.executable, "-m", "gearbox_sim.nodes.recorder", "--ros-args",
                             "-p", f"output:={path}", "-p", f"regex:={regex}",
                             "-p", "discovery_period:=0.1", "-p", "status_period:=0.0",
                             "--log-level", "warn"], env=env)
@@ -233,7 +233,7 @@ def bench_bringup(seconds, executor, env):
     tmp = tempfile.mkdtemp(prefix="bench-bringup-")
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
-    out = subprocess.run([sys.executable, "-m", "gearbox_sim.bringup", "--duration",
+    out = subprocess.run([sys.executable, "-m", "gearbox_sim.app.bringup", "--duration",
                           str(seconds), "--runs-dir", tmp, "--no-report", "--executor",
                           executor], capture_output=True, text=True, env=env, timeout=600)
     wall = time.monotonic() - t0

@@ -33,7 +33,7 @@ import rclpy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from gearbox.msg import AccelerometerChunk, EncoderChunk, TachometerPulses  # noqa: E402
 
-from gearbox_sim import messages  # noqa: E402
+from gearbox_sim.interfaces import messages  # noqa: E402
 from rosutil import spawn  # noqa: E402
 
 TICKS = os.sysconf("SC_CLK_TCK")
@@ -116,7 +116,7 @@ def breakdown(chunks=40):
     from rclpy.serialization import serialize_message
 
     from gearbox_sim.config import load_config
-    from gearbox_sim.simulation import Simulation
+    from gearbox_sim.simulation.driver import Simulation
 
     sim = Simulation(load_config())
     chunk = sim.advance()

@@ -23,11 +23,11 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from gearbox_diagnostics.analysis import Analyzer  # noqa: E402
-from gearbox_diagnostics.indicators import gear_indicators  # noqa: E402
-from gearbox_diagnostics.streaming import StreamingTSA  # noqa: E402
-from gearbox_diagnostics.tsa import points_per_revolution, tsa  # noqa: E402
-from gearbox_sim.chunk import SensorChunk  # noqa: E402
+from gearbox_diagnostics.pipeline.analysis import Analyzer  # noqa: E402
+from gearbox_diagnostics.dsp.indicators import gear_indicators  # noqa: E402
+from gearbox_diagnostics.dsp.streaming import StreamingTSA  # noqa: E402
+from gearbox_diagnostics.dsp.tsa import points_per_revolution, tsa  # noqa: E402
+from gearbox_sim.sensors.chunk import SensorChunk  # noqa: E402
 
 FS = 50000.0
 F0 = 20.0

@@ -1,4 +1,4 @@
-# Parameters of the diagnostics node (gearbox_diagnostics/diagnostics_node.py), ROS 2
+# Parameters of the diagnostics node (gearbox_diagnostics/nodes/diagnostics.py), ROS 2
 # parameter-file form: diagnostics --ros-args --params-file config/diagnostics.yaml
 # The node embeds the same defaults (DEFAULTS; test_diagnostics_node_params checks they agree).
 # Thresholds are calibrated on the simulator's healthy and 5 mm crack runs (docs/diagnostics-node.md).

@@ -1,4 +1,4 @@
-# Defaults of the recorder node (gearbox_sim/recorder_node.py embeds the same values; a test
+# Defaults of the recorder node (gearbox_sim/nodes/recorder.py embeds the same values; a test
 # checks they agree). Use: recorder --ros-args --params-file config/recorder.yaml
 recorder:
   ros__parameters:

@@ -1,4 +1,4 @@
-# Defaults of the replay node (gearbox_sim/replay_node.py embeds the same values; a test checks
+# Defaults of the replay node (gearbox_sim/nodes/replay.py embeds the same values; a test checks
 # they agree). Use: replay BAG --ros-args --params-file config/replay.yaml
 replay:
   ros__parameters:

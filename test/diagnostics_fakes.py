@@ -1,6 +1,6 @@
 """Synthetic gearbox sensor streams for the diagnostics tests (no physics, known answers).
 
-:class:`SyntheticGearbox` produces :class:`gearbox_sim.chunk.SensorChunk` objects with the
+:class:`SyntheticGearbox` produces :class:`gearbox_sim.sensors.chunk.SensorChunk` objects with the
 layout of the simulator's: three shafts (input, intermediate 23/45 of it, output 25/47 of that),
 exact tachometer pulses, encoder angle and angular velocity, and twelve bearing accelerations made
 of mesh harmonics plus Gaussian noise. An optional root crack of one input-pinion tooth adds, once
@@ -9,13 +9,13 @@ of a 3 kHz resonance in the input bearings' accelerations - the local, once-per-
 the indicators look for. The event is centred where the simulator's is: in the last pitch of
 the cracked tooth's contact, ``k - 1 + (contact ratio - 1)`` to ``k + (contact ratio - 1)``
 pitches after the pulse, the window the diagnostics attribute to tooth ``k`` of a driving pinion
-(:data:`gearbox_diagnostics.analysis.DEFAULT_GEARS`).
+(:data:`gearbox_diagnostics.pipeline.analysis.DEFAULT_GEARS`).
 """
 
 import numpy as np
 
-from gearbox_diagnostics.analysis import DEFAULT_GEARS
-from gearbox_sim.chunk import ACCEL_CHANNELS, SHAFTS, SensorChunk
+from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS
+from gearbox_sim.sensors.chunk import ACCEL_CHANNELS, SHAFTS, SensorChunk
 
 RATIOS = (1.0, 23.0 / 45.0, 23.0 / 45.0 * 25.0 / 47.0)
 

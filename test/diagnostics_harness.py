@@ -1,13 +1,13 @@
 """Test-side tools for the diagnostics node: a chunk publisher and a result collector.
 
-:class:`Feeder` publishes :class:`gearbox_sim.chunk.SensorChunk` objects (or hand-made, broken
-messages) on the three sensor topics, like the simulator does; :class:`Results` collects what
-the node publishes (``/gearbox/condition``, ``/diagnostics``) with arrival times.
+:class:`Feeder` publishes :class:`gearbox_sim.sensors.chunk.SensorChunk` objects (or hand-made,
+broken messages) on the three sensor topics, like the simulator does; :class:`Results` collects
+what the node publishes (``/gearbox/condition``, ``/diagnostics``) with arrival times.
 """
 
 import time
 
-from gearbox_sim import messages
+from gearbox_sim.interfaces import messages
 
 RUN_START_NS = 1_700_000_000 * 10**9
 

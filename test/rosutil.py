@@ -22,12 +22,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: executable name -> module whose main() implements it
 MODULES = {
-    "simulator": "gearbox_sim.simulator_node",
-    "diagnostics": "gearbox_diagnostics.diagnostics_node",
-    "recorder": "gearbox_sim.recorder_node",
-    "replay": "gearbox_sim.replay_node",
-    "bringup": "gearbox_sim.bringup",
-    "gearbox": "gearbox_sim.cli",
+    "simulator": "gearbox_sim.nodes.simulator",
+    "diagnostics": "gearbox_diagnostics.nodes.diagnostics",
+    "recorder": "gearbox_sim.nodes.recorder",
+    "replay": "gearbox_sim.nodes.replay",
+    "bringup": "gearbox_sim.app.bringup",
+    "gearbox": "gearbox_sim.app.gearbox",
 }
 
 

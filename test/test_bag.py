@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 import yaml
 
-from gearbox_sim import bag, messages
-from gearbox_sim.chunk import SensorChunk
-from gearbox_sim.exceptions import BagError
+from gearbox_sim import bag
+
+from gearbox_sim.interfaces import messages
+from gearbox_sim.sensors.chunk import SensorChunk
+from gearbox_sim.errors import BagError
 
 pytest.importorskip("gearbox.msg")
 
@@ -130,7 +132,7 @@ def test_unwritable_folder_and_existing_bag_are_clear_errors(tmp_path):
 
 
 def test_unknown_type_is_named(tmp_path):
-    from gearbox_sim.ros_types import TypeNotFoundError
+    from gearbox_sim.interfaces.ros_types import TypeNotFoundError
     with bag.BagWriter(tmp_path / "x") as w:
         with pytest.raises(TypeNotFoundError, match="nope_msgs/msg/Thing"):
             w.add_topic("/x", "nope_msgs/msg/Thing")

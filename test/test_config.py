@@ -4,8 +4,8 @@ import pytest
 import yaml
 
 from gearbox_sim.config import GearboxConfig, load_config
-from gearbox_sim.exceptions import ConfigError
-from gearbox_sim.scenarios import SCENARIOS, get_scenario
+from gearbox_sim.errors import ConfigError
+from gearbox_sim.config.scenarios import SCENARIOS, get_scenario
 
 
 def test_embedded_yaml_equals_code_defaults():

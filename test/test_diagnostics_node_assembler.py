@@ -2,8 +2,8 @@
 
 import pytest
 
-from gearbox_diagnostics.assembler import ChunkAssembler, encoder_channel
-from gearbox_sim.messages import MessageError
+from gearbox_diagnostics.pipeline.assembler import ChunkAssembler, encoder_channel
+from gearbox_sim.interfaces.messages import MessageError
 
 PARTS = ("accel", "encoder", "tach")
 N = 100
@@ -141,8 +141,8 @@ def test_node_resumes_after_a_restart_with_an_unchanged_run_stamp(ros_context):
     # a simulator on simulated time stamps every run from 0: the node finds the restart from
     # the run of late chunks and averages the new run (in-process, no DDS needed)
     from diagnostics_fakes import SyntheticGearbox
-    from gearbox_diagnostics.diagnostics_node import DiagnosticsNode
-    from gearbox_sim.messages import chunk_messages
+    from gearbox_diagnostics.nodes.diagnostics import DiagnosticsNode
+    from gearbox_sim.interfaces.messages import chunk_messages
     from rclpy.parameter import Parameter
     node = DiagnosticsNode(context=ros_context, parameter_overrides=[
         Parameter("n_average", value=5), Parameter("warn_throttle", value=0.0)])

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 import yaml
 
-from gearbox_diagnostics import diagnostics_node as dn
+from gearbox_diagnostics.nodes import diagnostics as dn
 from gearbox_sim.config import flatten
-from gearbox_sim.exceptions import ConfigError
+from gearbox_sim.errors import ConfigError
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 YAML = os.path.join(ROOT, "config", "diagnostics.yaml")
@@ -118,7 +118,7 @@ def test_baseline_saved_then_loaded(make_node, tmp_path):
 def run(*args):
     env = dict(os.environ)
     env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
-    return subprocess.run([sys.executable, "-m", "gearbox_diagnostics.diagnostics_node",
+    return subprocess.run([sys.executable, "-m", "gearbox_diagnostics.nodes.diagnostics",
                            *args], capture_output=True, text=True, timeout=60, env=env)
 
 
@@ -143,7 +143,7 @@ def test_user_mistake_is_one_line_without_traceback(args, match):
 
 def feed_in_process(node, chunks):
     """Push chunks through the node's own message path (no DDS); return GearConditions."""
-    from gearbox_sim.messages import chunk_messages
+    from gearbox_sim.interfaces.messages import chunk_messages
     out = []
     node._condition_pub.publish = out.append
     parts = {"/gearbox/accelerometers": "accel", "/gearbox/encoders": "encoder",

@@ -13,7 +13,7 @@ import contextlib
 import pytest
 
 from diagnostics_harness import Results, level, reliable, values
-from gearbox_sim import messages
+from gearbox_sim.interfaces import messages
 from rosutil import spawn, spin_until
 
 pytestmark = pytest.mark.usefixtures("install_prefix")

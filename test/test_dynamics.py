@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_sim import dynamics, integrator
+from gearbox_sim.model import dynamics
+
+from gearbox_sim.kernel import integrator
 from gearbox_sim.config import load_config
-from gearbox_sim.dynamics import NDOF, STATE_ORDER
+from gearbox_sim.model.dynamics import NDOF, STATE_ORDER
 from test_dynamics_support import synthetic_model
 
 
@@ -180,8 +182,8 @@ def test_mesh_damping_formula():
 
 def test_bad_parameters_are_config_errors():
     """A negative inertia or a wrong table reference is refused with its name."""
-    from gearbox_sim.exceptions import ConfigError
-    from gearbox_sim.mesh import build_mesh_tables
+    from gearbox_sim.errors import ConfigError
+    from gearbox_sim.model.mesh import build_mesh_tables
     config = load_config()
     t12, t34 = build_mesh_tables(config)
     with pytest.raises(ConfigError, match="reference_gear"):

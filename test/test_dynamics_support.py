@@ -8,8 +8,8 @@ whatever the mesh library computes; the tests on the real tables live in the oth
 
 import numpy as np
 
-from gearbox_sim import dynamics
-from gearbox_sim.mesh_table import MeshTable
+from gearbox_sim.model import dynamics
+from gearbox_sim.model.mesh_table import MeshTable
 
 TEETH = (23, 45, 25, 47)
 MODULE = 0.006

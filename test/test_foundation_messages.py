@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
-from gearbox_sim import messages
-from gearbox_sim.chunk import SensorChunk
+from gearbox_sim.interfaces import messages
+from gearbox_sim.sensors.chunk import SensorChunk
 
 serialization = pytest.importorskip("rclpy.serialization")
 gmsg = pytest.importorskip("gearbox.msg")

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_sim import friction as fr
+from gearbox_sim.model import friction as fr
 from gearbox_sim.config import load_config
-from gearbox_sim.exceptions import ConfigError
-from gearbox_sim.geometry import meshes_from_config
-from gearbox_sim.mesh import build_mesh_tables, contact_positions_of_table, pinion_speed
+from gearbox_sim.errors import ConfigError
+from gearbox_sim.model.geometry import meshes_from_config
+from gearbox_sim.model.mesh import build_mesh_tables, contact_positions_of_table, pinion_speed
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_sim import geometry as g
+from gearbox_sim.model import geometry as g
 from gearbox_sim.config import load_config
 
 

@@ -68,7 +68,7 @@ def analyze_digest(text):
 def test_bag_and_analysis_reproduce_the_recorded_digests(tmp_path, capsys):
     """``gearbox simulate`` then ``gearbox analyze --json``: both digests as recorded."""
     pytest.importorskip("gearbox.msg", reason="interfaces not built: run 'make setup'")
-    from gearbox_sim import cli
+    from gearbox_sim.app import gearbox as cli
 
     bag = tmp_path / "bag"
     assert cli.main(["simulate", "--scenario", SCENARIO, "--duration", DURATION, "--sim-time",

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_diagnostics import indicators as ind
-from gearbox_diagnostics import signals
-from gearbox_diagnostics.indicators import TrendBaseline, UndefinedIndicator
+from gearbox_diagnostics.dsp import indicators as ind
+from gearbox_diagnostics.dsp import signals
+from gearbox_diagnostics.dsp.indicators import TrendBaseline, UndefinedIndicator
 
 TAU = 2 * np.pi
 

@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_sim import dynamics, integrator
-from gearbox_sim.exceptions import GearboxError, IntegrationError
+from gearbox_sim.model import dynamics
+
+from gearbox_sim.kernel import integrator
+from gearbox_sim.errors import GearboxError, IntegrationError
 from test_dynamics_support import synthetic_model
 
 
@@ -40,7 +42,7 @@ def test_sample_accelerations_are_the_rhs(model):
 
     Rows follow chunk.ACCEL_CHANNELS (b1_x, b1_y, b2_x, ...), i.e. integrator.ACCEL_DOF.
     """
-    from gearbox_sim.chunk import ACCEL_CHANNELS
+    from gearbox_sim.sensors.chunk import ACCEL_CHANNELS
     assert [dynamics.STATE_ORDER[d] for d in integrator.ACCEL_DOF] == [
         c.replace("b", "xb").replace("_x", "") if c.endswith("_x")
         else c.replace("b", "yb").replace("_y", "") for c in ACCEL_CHANNELS]

@@ -6,9 +6,9 @@ import numpy as np
 import yaml
 from numpy.testing import assert_allclose
 
-from gearbox_sim.cli import main
+from gearbox_sim.app.gearbox import main
 from gearbox_sim.config import GearboxConfig, load_config
-from gearbox_sim.mesh import build_mesh_table
+from gearbox_sim.model.mesh import build_mesh_table
 
 
 def test_stiffness_writes_figures_and_csv(tmp_path, capsys):

@@ -5,10 +5,10 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.integrate import quad
 
-from gearbox_sim import mesh_stiffness as ms
+from gearbox_sim.model import mesh_stiffness as ms
 from gearbox_sim.config import load_config
-from gearbox_sim.geometry import meshes_from_config
-from gearbox_sim.mesh import build_mesh_table, build_mesh_tables
+from gearbox_sim.model.geometry import meshes_from_config
+from gearbox_sim.model.mesh import build_mesh_table, build_mesh_tables
 
 E, NU, L = 2.06e11, 0.3, 0.030
 
@@ -194,7 +194,7 @@ def test_any_gear_pair_builds():
 
 @pytest.mark.parametrize("gear, mesh_index", [(2, 0), (4, 1)])
 def test_crack_on_wheel_spans_one_wheel_revolution(cfg, tables, gear, mesh_index):
-    from gearbox_sim.mesh import wheel_teeth_of_table
+    from gearbox_sim.model.mesh import wheel_teeth_of_table
     c = load_config(overrides={"crack.gear": gear, "crack.tooth": 30, "crack.length": 0.004})
     t = build_mesh_table(c, mesh_index)
     z_ref, z_wheel = c.gears.teeth[2 * mesh_index], c.gears.teeth[2 * mesh_index + 1]

@@ -33,8 +33,8 @@ def expected_messages(n_chunks, n=2500, fs=50000.0):
     """The messages the publisher sends, in order: [(topic, message)] (deterministic)."""
     from std_msgs.msg import String
 
-    from gearbox_sim import messages
-    from gearbox_sim.chunk import SensorChunk
+    from gearbox_sim.interfaces import messages
+    from gearbox_sim.sensors.chunk import SensorChunk
 
     rng = np.random.default_rng(11)
     out = []
@@ -51,7 +51,7 @@ def expected_messages(n_chunks, n=2500, fs=50000.0):
 
 def scenario_msg():
     """The scenario the publisher latches on /gearbox/scenario."""
-    from gearbox_sim import messages
+    from gearbox_sim.interfaces import messages
     return messages.scenario_message(
         {"name": "crack", "crack_gear": 1, "crack_tooth": 11, "crack_length": 0.005,
          "sample_rate": 50000.0, "config_yaml": "simulator:\n  ros__parameters: {}\n"},
@@ -63,8 +63,8 @@ def publisher_main(argv=None):
     import rclpy
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    from gearbox_sim import ros_types
-    from gearbox_sim.messages import SCENARIO_TOPIC
+    from gearbox_sim.interfaces import ros_types
+    from gearbox_sim.interfaces.messages import SCENARIO_TOPIC
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--chunks", type=int, default=20)
@@ -178,7 +178,7 @@ def read_info(path):
 def check_bag_equals_sent(path, n_chunks, sent_counts):
     """The bag holds exactly the expected messages (decoded), per topic and in order."""
     from gearbox_sim import bag
-    from gearbox_sim.messages import SCENARIO_TOPIC
+    from gearbox_sim.interfaces.messages import SCENARIO_TOPIC
 
     expected = expected_messages(n_chunks)
     got = {}
@@ -304,7 +304,9 @@ def test_signal_mid_run_closes_the_bag(tmp_path, install_prefix, sig):
 def test_sigkill_leaves_written_chunks_and_rebuild_restores_the_bag(tmp_path, install_prefix):
     from mcap.reader import make_reader
 
-    from gearbox_sim import bag, recovery
+    from gearbox_sim import bag
+
+    from gearbox_sim.bag import recovery
 
     path = tmp_path / "bag"
     chunk_size = 200_000
@@ -331,7 +333,7 @@ def test_sigkill_leaves_written_chunks_and_rebuild_restores_the_bag(tmp_path, in
     # what a kill loses: at most the open chunk (chunk_size of data) beyond the written part;
     # the written part is whole records only
     assert scan.lost_bytes < chunk_size
-    out = subprocess.run([sys.executable, "-m", "gearbox_sim.cli", "rebuild", str(path)],
+    out = subprocess.run([sys.executable, "-m", "gearbox_sim.app.gearbox", "rebuild", str(path)],
                          capture_output=True, text=True, timeout=60,
                          env=dict(os.environ, PYTHONPATH=ROOT + os.pathsep
                                   + os.environ.get("PYTHONPATH", "")))
@@ -413,7 +415,7 @@ def test_unwritable_folder_is_a_one_line_error(tmp_path, install_prefix):
 
 
 def test_embedded_defaults_match_the_yaml():
-    from gearbox_sim import recorder_node
+    from gearbox_sim.nodes import recorder as recorder_node
 
     with open(os.path.join(ROOT, "config", "recorder.yaml")) as f:
         params = yaml.safe_load(f)["recorder"]["ros__parameters"]

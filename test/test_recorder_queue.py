@@ -25,7 +25,7 @@ def test_slow_writer_drops_are_counted_never_silent(tmp_path, ros_context):
     from std_msgs.msg import String
 
     from gearbox_sim import bag
-    from gearbox_sim.recorder_node import RecorderNode
+    from gearbox_sim.nodes.recorder import RecorderNode
 
     path = tmp_path / "bag"
     rec = RecorderNode(context=ros_context, parameter_overrides=[
@@ -89,8 +89,8 @@ def test_slow_writer_drops_are_counted_never_silent(tmp_path, ros_context):
 def test_topic_selection_and_bad_parameters(tmp_path, ros_context):
     from rclpy.parameter import Parameter
 
-    from gearbox_sim.exceptions import ConfigError
-    from gearbox_sim.recorder_node import RecorderNode
+    from gearbox_sim.errors import ConfigError
+    from gearbox_sim.nodes.recorder import RecorderNode
 
     def node(name, **params):
         return RecorderNode(node_name=name, context=ros_context, parameter_overrides=[

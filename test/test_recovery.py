@@ -13,9 +13,13 @@ import numpy as np
 import pytest
 import yaml
 
-from gearbox_sim import bag, messages, recovery
-from gearbox_sim.chunk import SensorChunk
-from gearbox_sim.exceptions import BagError
+from gearbox_sim import bag
+
+from gearbox_sim.interfaces import messages
+
+from gearbox_sim.bag import recovery
+from gearbox_sim.sensors.chunk import SensorChunk
+from gearbox_sim.errors import BagError
 
 pytest.importorskip("gearbox.msg")
 

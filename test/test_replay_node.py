@@ -46,7 +46,7 @@ def write_rosbags_bag(path, extra_type=None):
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
     from std_msgs.msg import String
 
-    from gearbox_sim import ros_types
+    from gearbox_sim.interfaces import ros_types
 
     store = get_typestore(Stores.ROS2_JAZZY)
     store.register(get_types_from_msg(
@@ -175,8 +175,10 @@ def test_loop_plays_again(tmp_path, install_prefix, ros_context):
 def test_our_bag_replays_identically(tmp_path, install_prefix, ros_context):
     from gearbox.msg import AccelerometerChunk, EncoderChunk, TachometerPulses
 
-    from gearbox_sim import bag, messages
-    from gearbox_sim.chunk import SensorChunk
+    from gearbox_sim import bag
+
+    from gearbox_sim.interfaces import messages
+    from gearbox_sim.sensors.chunk import SensorChunk
 
     path = tmp_path / "ours"
     rng = np.random.default_rng(3)
@@ -227,7 +229,7 @@ def test_killed_bag_needs_rebuild_and_bad_options_are_named(tmp_path, install_pr
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
 
     def play(*args):
-        return subprocess.run([sys.executable, "-m", "gearbox_sim.cli", "play", *args],
+        return subprocess.run([sys.executable, "-m", "gearbox_sim.app.gearbox", "play", *args],
                               capture_output=True, text=True, timeout=30, env=env)
     out = play(str(path))
     assert out.returncode == 2 and "gearbox rebuild" in out.stderr, out.stderr
@@ -242,7 +244,7 @@ def test_killed_bag_needs_rebuild_and_bad_options_are_named(tmp_path, install_pr
 
 
 def test_embedded_defaults_match_the_yaml():
-    from gearbox_sim import replay_node
+    from gearbox_sim.nodes import replay as replay_node
 
     with open(os.path.join(ROOT, "config", "replay.yaml")) as f:
         params = yaml.safe_load(f)["replay"]["ros__parameters"]

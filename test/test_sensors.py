@@ -5,10 +5,10 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy import optimize, signal
 
-from gearbox_sim import sensors
+from gearbox_sim.sensors import model as sensors
 from gearbox_sim.config import load_config
-from gearbox_sim.exceptions import ConfigError
-from gearbox_sim.integrator import NOUT, KernelOutput
+from gearbox_sim.errors import ConfigError
+from gearbox_sim.kernel.integrator import NOUT, KernelOutput
 
 FS = 50000.0
 
@@ -76,7 +76,7 @@ def test_compiled_chain_matches_reference():
     noise = rng.standard_normal((3000, 12))
     zi0 = signal.sosfilt_zi(sos)[:, None, :] * np.ones((1, 12, 1)) * 5.0
     lsb = 2 * 5.0 / 2 ** 16
-    from gearbox_sim import integrator
+    from gearbox_sim.kernel import integrator
     zi_c = zi0.copy()
     got = integrator.accel_chain(ko, noise, 0.3, sos, zi_c, 0.0102, lsb, 5.0)
     zi_r = zi0.copy()

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_diagnostics import signals
-from gearbox_diagnostics.tsa import SignalError
+from gearbox_diagnostics.dsp import signals
+from gearbox_diagnostics.dsp.tsa import SignalError
 
 P = 23 * 100
 U = np.arange(P) / P

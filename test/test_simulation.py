@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_sim import dynamics
+from gearbox_sim.model import dynamics
 from gearbox_sim.config import load_config
-from gearbox_sim.exceptions import ConfigError
-from gearbox_sim.mesh import build_mesh_tables
-from gearbox_sim.simulation import Simulation
+from gearbox_sim.errors import ConfigError
+from gearbox_sim.model.mesh import build_mesh_tables
+from gearbox_sim.simulation.driver import Simulation
 
 QUIET = {"sensors.accelerometer.noise_density": 0.0}
 #: 46 kHz: one tooth period of mesh 1 (460 Hz) is 100 samples, of mesh 2 (255.56 Hz) 180

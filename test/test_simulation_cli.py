@@ -4,16 +4,16 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_sim import cli
+from gearbox_sim.app import gearbox as cli
 
 
 def test_simulate_writes_the_topics(tmp_path, capsys):
     """0.2 s of the crack scenario: 4 chunks per sensor topic, data as Simulation gives."""
     pytest.importorskip("gearbox.msg", reason="interfaces not built: run 'make setup'")
-    from gearbox_sim import messages
+    from gearbox_sim.interfaces import messages
     from gearbox_sim.bag import read_messages, read_metadata
     from gearbox_sim.config import load_config
-    from gearbox_sim.simulation import Simulation
+    from gearbox_sim.simulation.driver import Simulation
 
     out = tmp_path / "bag"
     rc = cli.main(["simulate", "--scenario", "crack", "--duration", "0.2", "--out", str(out),

@@ -18,7 +18,7 @@ from rcl_interfaces.srv import GetParameters, SetParameters  # noqa: E402
 from rclpy.parameter import Parameter, parameter_value_to_python  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 
-from gearbox_sim import messages  # noqa: E402
+from gearbox_sim.interfaces import messages  # noqa: E402
 
 ACC, ENC, SCEN = messages.ACCEL_TOPIC, messages.ENCODER_TOPIC, messages.SCENARIO_TOPIC
 LATCHED = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,

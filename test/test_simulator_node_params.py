@@ -1,6 +1,6 @@
 """Parameter mapping of the simulator node, and its failure modes run in-process.
 
-The mapping (gearbox_sim.node_params) is checked against the configuration it mirrors: every
+The mapping (gearbox_sim.ros.node_params) is checked against the configuration it mirrors: every
 value declared, the live set equal to what Simulation.reconfigure accepts, and each descriptor
 range no narrower than the configuration's (a value just outside is refused by the config).
 The in-process tests drive SimulatorNode with a Simulation whose advance() is slowed down or
@@ -12,10 +12,10 @@ import time
 
 import pytest
 
-from gearbox_sim import node_params
+from gearbox_sim.ros import node_params
 from gearbox_sim.config import GearboxConfig, load_config
-from gearbox_sim.exceptions import ConfigError, IntegrationError
-from gearbox_sim.simulation import LIVE_PARAMETERS, Simulation
+from gearbox_sim.errors import ConfigError, IntegrationError
+from gearbox_sim.simulation.driver import LIVE_PARAMETERS, Simulation
 
 rclpy = pytest.importorskip("rclpy")
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
@@ -124,7 +124,7 @@ def _run(ctx, sim_class, seconds, until=None, **params):
     """Spin a SimulatorNode (LIGHT config) and a probe in this process; return what arrived."""
     from rclpy.parameter import Parameter
 
-    from gearbox_sim.simulator_node import SimulatorNode
+    from gearbox_sim.nodes.simulator import SimulatorNode
 
     overrides = [Parameter(k, value=v) for k, v in {**LIGHT, **params}.items()]
     node = SimulatorNode(context=ctx, parameter_overrides=overrides,
@@ -195,8 +195,8 @@ def test_sim_time_stamps_clock_and_joint_states(ros_context):
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
 
-    from gearbox_sim import messages
-    from gearbox_sim.simulator_node import SimulatorNode
+    from gearbox_sim.interfaces import messages
+    from gearbox_sim.nodes.simulator import SimulatorNode
 
     node = SimulatorNode(context=ros_context, parameter_overrides=[
         Parameter(k, value=v) for k, v in {**LIGHT, "publish_clock": True,
@@ -236,7 +236,7 @@ def test_live_chunk_duration_and_real_time_factor(ros_context):
     from rclpy.parameter import Parameter
 
     from gearbox.msg import Scenario
-    from gearbox_sim.simulator_node import SimulatorNode
+    from gearbox_sim.nodes.simulator import SimulatorNode
 
     node = SimulatorNode(context=ros_context, parameter_overrides=[
         Parameter(k, value=v) for k, v in LIGHT.items()])
@@ -279,7 +279,7 @@ def test_table_prefetcher_builds_in_the_background():
     a newer request supersedes an older one; a build error is raised where they are used."""
     import threading
 
-    from gearbox_sim.simulator_node import TablePrefetcher
+    from gearbox_sim.nodes.simulator import TablePrefetcher
 
     gate, calls = threading.Event(), []
 
@@ -318,7 +318,7 @@ def test_qos_defaults_and_override(ros_context):
     from rclpy.parameter import Parameter
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 
-    from gearbox_sim.simulator_node import SimulatorNode
+    from gearbox_sim.nodes.simulator import SimulatorNode
 
     override = "qos_overrides./gearbox/encoders.publisher.reliability"
     node = SimulatorNode(context=ros_context, parameter_overrides=[

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_diagnostics.analysis import (DEFAULT_GEARS, Analyzer, GearSpec, chunk_arrays,
-                                          default_channels)
-from gearbox_diagnostics.indicators import INDICATORS
-from gearbox_diagnostics.tsa import SignalError
-from gearbox_sim.chunk import SensorChunk
+from gearbox_diagnostics.pipeline.analysis import (DEFAULT_GEARS, Analyzer, GearSpec, chunk_arrays,
+                                                   default_channels)
+from gearbox_diagnostics.dsp.indicators import INDICATORS
+from gearbox_diagnostics.dsp.tsa import SignalError
+from gearbox_sim.sensors.chunk import SensorChunk
 
 FS = 10000.0
 SPEEDS = (20.0, 20.0 * 23 / 45, 20.0 * 23 / 45 * 25 / 47)   # rev/s of the three shafts
@@ -187,7 +187,7 @@ def test_bad_pulses_of_one_shaft_change_no_shaft():
 
 
 def test_baseline_accessors():
-    from gearbox_diagnostics.indicators import TrendBaseline
+    from gearbox_diagnostics.dsp.indicators import TrendBaseline
     an = Analyzer(n_average=5)
     na4, nb4 = an.baselines(1, "input_velocity")
     assert na4.records == 0 and not na4.frozen

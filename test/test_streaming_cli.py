@@ -5,13 +5,15 @@ import json
 import numpy as np
 import pytest
 
-from gearbox_sim.chunk import SensorChunk
+from gearbox_sim.sensors.chunk import SensorChunk
 
 pytest.importorskip("gearbox.msg")
 pytest.importorskip("mcap")
 
-from gearbox_sim import bag, messages  # noqa: E402
-from gearbox_sim.cli import main  # noqa: E402
+from gearbox_sim import bag  # noqa: E402
+
+from gearbox_sim.interfaces import messages  # noqa: E402
+from gearbox_sim.app.gearbox import main  # noqa: E402
 
 FS = 10000.0
 SPEEDS = (20.0, 20.0 * 23 / 45, 20.0 * 23 / 45 * 25 / 47)

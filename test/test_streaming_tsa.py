@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_diagnostics.streaming import StreamingTSA
-from gearbox_diagnostics.tsa import SignalError, tsa
+from gearbox_diagnostics.dsp.streaming import StreamingTSA
+from gearbox_diagnostics.dsp.tsa import SignalError, tsa
 
 FS = 5000.0
 P = 23 * 11

@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip("gearbox.msg")
 
-from gearbox_diagnostics import cli_study  # noqa: E402
+from gearbox_diagnostics.cli import study as cli_study  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +55,7 @@ def test_geometric_error_puts_energy_into_the_mesh_harmonics(study):
 
 
 def test_too_few_revolutions_is_a_clear_error(tmp_path):
-    from gearbox_sim.exceptions import ConfigError
+    from gearbox_sim.errors import ConfigError
     with pytest.raises(ConfigError, match="--revolutions 3 must be >= --averages 5"):
         cli_study.run(SimpleNamespace(out=str(tmp_path), revolutions=3, averages=5,
                                       keep_bags=False))

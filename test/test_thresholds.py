@@ -1,9 +1,10 @@
-"""Status rules of the diagnostics (gearbox_diagnostics.thresholds): levels, baselines, files."""
+"""Status rules of the diagnostics (gearbox_diagnostics.condition.thresholds): levels, baselines,
+files."""
 
 import pytest
 
-from gearbox_diagnostics import thresholds as th
-from gearbox_sim.exceptions import ConfigError
+from gearbox_diagnostics.condition import thresholds as th
+from gearbox_sim.errors import ConfigError
 
 
 def rules(baseline=3, skip=0):

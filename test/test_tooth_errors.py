@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_sim import tooth_errors as te
+from gearbox_sim.model import tooth_errors as te
 from gearbox_sim.config import load_config
-from gearbox_sim.mesh import build_mesh_tables
+from gearbox_sim.model.mesh import build_mesh_tables
 
 
 @pytest.mark.parametrize("scenario, peak", [("healthy-10um", 10e-6), ("crack-20um", 20e-6)])

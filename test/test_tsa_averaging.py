@@ -5,9 +5,11 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.interpolate import PchipInterpolator
 
-from gearbox_diagnostics import indicators, signals
-from gearbox_diagnostics.tsa import (SignalError, check_pulses, points_per_revolution,
-                                     pulse_map, tooth_of_point, tsa)
+from gearbox_diagnostics.dsp import indicators
+
+from gearbox_diagnostics.dsp import signals
+from gearbox_diagnostics.dsp.tsa import (SignalError, check_pulses, points_per_revolution,
+                                         pulse_map, tooth_of_point, tsa)
 
 
 def ramp_record(fs, f0, duration, ramp, g):

@@ -1,0 +1,485 @@
+"""From a stream of sensor chunks to indicator results per gear: the diagnostics pipeline.
+
+:class:`Analyzer` is what the diagnostics node and ``gearbox analyze`` both run. It keeps one
+:class:`~gearbox_diagnostics.dsp.streaming.StreamingTSA` per shaft (fed from that shaft's own
+tachometer pulses, averaging every channel that feeds a gear on the shaft), and for every average
+it computes the indicators of each gear on the shaft for each of its channels
+(:func:`~gearbox_diagnostics.dsp.indicators.gear_indicators`), with one NA4 and one NB4 baseline
+per gear and channel.
+
+Gears and channels are parameters: :class:`GearSpec` describes a gear (number, shaft, teeth,
+mesh); the defaults :data:`DEFAULT_GEARS` are the seed paper's gearbox (input shaft: gear 1,
+23 teeth, mesh 1; intermediate shaft: gear 2, 45 teeth, mesh 1, and gear 3, 25 teeth, mesh 2;
+output shaft: gear 4, 47 teeth, mesh 2), with the tooth-attribution offsets of
+:data:`DEFAULT_GEARS`. Channel names are ``"<shaft>_velocity"`` for the
+encoder's angular velocity rows and the accelerometer names ``"b1_x" .. "b6_y"``; the default
+channels of a gear (:func:`default_channels`) are its shaft's angular velocity (as the paper
+averages the input pinion's velocity) and the x and y accelerations of the two bearings of its
+shaft (input b1, b2; intermediate b3, b4; output b5, b6).
+
+On a shaft with two gears the mesh harmonics of both are regular components, and each gear's
+FM0, sideband level, envelope and suspected tooth use its own mesh; the points per revolution
+are a multiple of every tooth count on the shaft.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from gearbox_diagnostics.dsp.indicators import INDICATORS, TrendBaseline, gear_indicators
+from gearbox_diagnostics.dsp.streaming import StreamingTSA
+from gearbox_diagnostics.dsp.tsa import SignalError
+
+#: shafts in the order of the chunks' per-shaft rows
+SHAFTS = ("input", "intermediate", "output")
+
+#: bearings of each shaft (literature.md section 2: each shaft on its own two bearings)
+SHAFT_BEARINGS = {"input": (1, 2), "intermediate": (3, 4), "output": (5, 6)}
+
+
+@dataclass(frozen=True)
+class GearSpec:
+    """One gear of the gearbox, as the diagnostics see it.
+
+    Attributes
+    ----------
+    gear : int
+        Gear number (1..4 in the paper's gearbox).
+    shaft : str
+        Shaft carrying the gear (its tachometer defines angle 0 and tooth 1).
+    teeth : int
+        Tooth count ``Z``: the gear's mesh fundamental is at ``Z`` orders of its shaft.
+    mesh : int
+        Number of the mesh the gear works in (1 or 2).
+    tooth_offset : float
+        Offset, in pitches, of the window attributed to each tooth by the suspected-tooth
+        estimate (:func:`~gearbox_diagnostics.dsp.tsa.tooth_of_point`): 0 gives the slot
+        ``floor(j Z / P) + 1`` (the tooth's first pitch in contact).
+    """
+
+    gear: int
+    shaft: str
+    teeth: int
+    mesh: int
+    tooth_offset: float = 0.0
+
+    def __post_init__(self):
+        """Check the values."""
+        if int(self.teeth) != self.teeth or self.teeth < 4:
+            raise SignalError(f"gear {self.gear}: teeth must be an integer >= 4, "
+                              f"got {self.teeth!r}")
+        if not isinstance(self.shaft, str) or not self.shaft:
+            raise SignalError(f"gear {self.gear}: shaft must be a name, got {self.shaft!r}")
+        if not (np.isfinite(self.tooth_offset) and abs(self.tooth_offset) < self.teeth):
+            raise SignalError(f"gear {self.gear}: tooth_offset must be finite and within "
+                              f"+-teeth, got {self.tooth_offset!r}")
+
+    @property
+    def name(self):
+        """``"gear<N>"``."""
+        return f"gear{self.gear}"
+
+
+#: contact ratios of the paper's meshes: standard module-6 involute gears, 20 deg, addendum
+#: 1 m, no profile shift (ISO 21771; the same as gearbox_sim.model.geometry gives for the defaults)
+CONTACT_RATIOS = {1: 1.664, 2: 1.678}
+
+#: the seed paper's gears. The driving pinions (gears 1 and 3) are loaded from root to tip:
+#: a root crack weakens the mesh most in the tooth's last pitch of contact (load near the tip,
+#: the mesh table's stiffness loss peaks at the end of contact), so their window is offset by
+#: ``contact_ratio - 1`` pitches; the driven wheels (2, 4) are loaded tip first: offset 0.
+DEFAULT_GEARS = (GearSpec(1, "input", 23, 1, CONTACT_RATIOS[1] - 1.0),
+                 GearSpec(2, "intermediate", 45, 1, 0.0),
+                 GearSpec(3, "intermediate", 25, 2, CONTACT_RATIOS[2] - 1.0),
+                 GearSpec(4, "output", 47, 2, 0.0))
+
+
+def default_channels(gears=DEFAULT_GEARS):
+    """Return the default channels of each gear: shaft angular velocity, bearing accelerations.
+
+    Parameters
+    ----------
+    gears : sequence of GearSpec, optional
+        The gears.
+
+    Returns
+    -------
+    dict of int to tuple of str
+        Gear number to channel names.
+    """
+    out = {}
+    for g in gears:
+        acc = tuple(f"b{b}_{ax}" for b in SHAFT_BEARINGS.get(g.shaft, ()) for ax in "xy")
+        out[g.gear] = (f"{g.shaft}_velocity",) + acc
+    return out
+
+
+def chunk_arrays(chunk):
+    """Channels and pulses of a :class:`gearbox_sim.sensors.chunk.SensorChunk`-like object.
+
+    Parameters
+    ----------
+    chunk : object
+        With ``first_sample_index``, ``sample_rate``, ``accel`` (12, n), ``encoder_velocity``
+        (3, n), ``tach_times`` (3 arrays), ``accel_channels`` and ``shafts``.
+
+    Returns
+    -------
+    channels : dict of str to ndarray, shape (n,)
+        ``"<shaft>_velocity"`` (rad/s) and accelerometer channels (m/s^2).
+    pulses : dict of str to ndarray
+        Pulse times per shaft, s.
+    """
+    try:
+        accel = np.asarray(chunk.accel, dtype=float)
+        vel = np.asarray(chunk.encoder_velocity, dtype=float)
+        names = tuple(chunk.accel_channels)
+        shafts = tuple(chunk.shafts)
+        tach = list(chunk.tach_times)
+    except AttributeError as exc:
+        raise SignalError(f"not a sensor chunk: {exc}") from None
+    if accel.ndim != 2 or accel.shape[0] != len(names):
+        raise SignalError(f"accel must have shape ({len(names)}, n), got {accel.shape}")
+    if vel.ndim != 2 or vel.shape[0] != len(shafts):
+        raise SignalError(f"encoder_velocity must have shape ({len(shafts)}, n), "
+                          f"got {vel.shape}")
+    if len(tach) != len(shafts):
+        raise SignalError(f"tach_times must hold {len(shafts)} arrays, got {len(tach)}")
+    channels = {name: accel[i] for i, name in enumerate(names)}
+    channels.update({f"{s}_velocity": vel[i] for i, s in enumerate(shafts)})
+    return channels, {s: np.asarray(tach[i], dtype=float) for i, s in enumerate(shafts)}
+
+
+@dataclass
+class GearResult:
+    """Indicators of one gear from one channel's synchronous average.
+
+    Attributes
+    ----------
+    gear : GearSpec
+        The gear.
+    channel : str
+        The channel averaged.
+    index : int
+        Sequence number of the average on the gear's shaft.
+    indicators : dict of str to float or None
+        Values by name (:data:`~gearbox_diagnostics.dsp.indicators.INDICATORS`), None if
+        undefined.
+    undefined : dict of str to str
+        Why each undefined value is undefined.
+    revolutions : int
+        Revolutions averaged.
+    dropped : int
+        Revolutions of the shaft dropped since its previous average.
+    dropped_total : int
+        Revolutions of the shaft dropped so far.
+    suspected_tooth : int or None
+        Tooth 1..Z where the residual / phase departs most.
+    confidence : float
+        Its confidence, ``[0, 1]``.
+    tooth_offset : float
+        Attribution offset used, pitches: tooth ``k``'s window starts ``k - 1 + offset``
+        pitches after the pulse.
+    tsa : ndarray, shape (P,)
+        The averaged waveform over one revolution of the shaft, unit of the channel.
+    t_first, t_last : float
+        Start of the first and end of the last revolution averaged, s.
+    t_last_sample : float
+        Time of the last sample used, s.
+    shaft_speed : float
+        Mean shaft speed over the average, rev/s.
+    counters : dict
+        Stream counters of the shaft (gaps, rejected chunks, drops by reason...).
+    detail : GearIndicators
+        Derived signals (residual, difference, demodulation) for plotting.
+    """
+
+    gear: GearSpec
+    channel: str
+    index: int
+    indicators: dict
+    undefined: dict
+    revolutions: int
+    dropped: int
+    dropped_total: int
+    suspected_tooth: object
+    confidence: float
+    tooth_offset: float
+    tsa: np.ndarray
+    t_first: float
+    t_last: float
+    t_last_sample: float
+    shaft_speed: float
+    counters: dict
+    detail: object = None
+
+    def to_dict(self, waveform=False):
+        """JSON-ready dict (no NaN: undefined values are None).
+
+        Parameters
+        ----------
+        waveform : bool, optional
+            Include the averaged waveform as a list.
+
+        Returns
+        -------
+        dict
+            Plain values.
+        """
+        out = {"gear": self.gear.gear, "shaft": self.gear.shaft, "teeth": self.gear.teeth,
+               "channel": self.channel, "index": self.index,
+               "indicators": dict(self.indicators), "undefined": dict(self.undefined),
+               "revolutions": self.revolutions, "dropped": self.dropped,
+               "dropped_total": self.dropped_total, "suspected_tooth": self.suspected_tooth,
+               "confidence": self.confidence, "tooth_offset": self.tooth_offset,
+               "t_first": self.t_first,
+               "t_last": self.t_last, "t_last_sample": self.t_last_sample,
+               "shaft_speed": self.shaft_speed, "points_per_rev": int(self.tsa.size),
+               "counters": self.counters}
+        if waveform:
+            out["tsa"] = self.tsa.tolist()
+        return out
+
+
+class Analyzer:
+    """Streaming synchronous averaging and gear indicators for every gear.
+
+    Parameters
+    ----------
+    gears : sequence of GearSpec, optional
+        The gears (default :data:`DEFAULT_GEARS`).
+    channels : dict of int to sequence of str, optional
+        Channels feeding each gear (default :func:`default_channels`).
+    n_average : int, optional
+        Revolutions per average ``N`` (default 50, as the paper).
+    mode : {"block", "sliding"}, optional
+        Averaging mode (see :class:`StreamingTSA`).
+    hop : int, optional
+        Sliding mode: revolutions between results.
+    points_per_rev : int or dict of str to int, optional
+        Points per revolution, per shaft; default chosen from the first pulse interval
+        (a multiple of every tooth count on the shaft, no fewer points than samples).
+    shaft_orders : int, optional
+        Low shaft orders taken as regular (default 3).
+    baseline_records : int, optional
+        Freeze the NA4 / NB4 baselines after this many averages (default never: Zakrajsek's
+        running NA4).
+    tooth_offset : float, optional
+        Extra tooth-attribution offset for every gear, pitches (e.g. a tachometer that does
+        not fire as tooth 1 enters mesh), added to each gear's own.
+    period_tolerance : float, optional
+        Pulse-interval tolerance for missing-pulse detection.
+    kind : {"cubic", "linear"}, optional
+        Sample interpolation kernel.
+    causal : bool, optional
+        Low-latency angle map from past pulses only (see :class:`StreamingTSA`): a result is
+        ready as soon as the closing pulse of its last revolution is in.
+    """
+
+    def __init__(self, gears=DEFAULT_GEARS, channels=None, n_average=50, mode="block",
+                 hop=None, points_per_rev=None, shaft_orders=3, baseline_records=None,
+                 tooth_offset=0.0, period_tolerance=0.25, kind="cubic", causal=False):
+        self.gears = tuple(gears)
+        if not self.gears:
+            raise SignalError("no gears to analyse")
+        numbers = [g.gear for g in self.gears]
+        if len(set(numbers)) != len(numbers):
+            raise SignalError(f"gear numbers must be unique, got {numbers}")
+        chans = default_channels(self.gears) if channels is None else dict(channels)
+        missing = [g.gear for g in self.gears if not chans.get(g.gear)]
+        if missing:
+            raise SignalError(f"no channels given for gear(s) {missing}")
+        self.channels = {g.gear: tuple(chans[g.gear]) for g in self.gears}
+        self.shaft_orders = int(shaft_orders)
+        self.tooth_offset = float(tooth_offset)
+        self.shafts = tuple(dict.fromkeys(g.shaft for g in self.gears))
+        self._shaft_channels = {}
+        self.averagers = {}
+        for s in self.shafts:
+            gs = [g for g in self.gears if g.shaft == s]
+            self._shaft_channels[s] = tuple(dict.fromkeys(
+                c for g in gs for c in self.channels[g.gear]))
+            ppr = points_per_rev.get(s) if isinstance(points_per_rev, dict) else points_per_rev
+            self.averagers[s] = StreamingTSA(
+                n_average, points_per_rev=ppr, teeth=[g.teeth for g in gs], mode=mode,
+                hop=hop, kind=kind, period_tolerance=period_tolerance, causal=causal)
+        self._baselines = {(g.gear, c): (TrendBaseline(baseline_records),
+                                         TrendBaseline(baseline_records))
+                           for g in self.gears for c in self.channels[g.gear]}
+
+    @property
+    def counters(self):
+        """Stream counters per shaft (dict of shaft to dict)."""
+        return {s: a.counters.as_dict() for s, a in self.averagers.items()}
+
+    def baselines(self, gear, channel):
+        """Return the NA4 and NB4 baselines of one gear and channel.
+
+        Parameters
+        ----------
+        gear : int
+            Gear number.
+        channel : str
+            Channel name.
+
+        Returns
+        -------
+        na4, nb4 : TrendBaseline
+            The running (or frozen / loaded) baselines.
+        """
+        try:
+            return self._baselines[(int(gear), channel)]
+        except KeyError:
+            raise SignalError(f"no baselines for gear {gear} channel {channel!r}; the "
+                              f"analyzer has {sorted(self._baselines)}") from None
+
+    def set_baselines(self, gear, channel, na4=None, nb4=None):
+        """Replace the NA4 and/or NB4 baseline of one gear and channel.
+
+        Parameters
+        ----------
+        gear : int
+            Gear number.
+        channel : str
+            Channel name.
+        na4, nb4 : TrendBaseline, optional
+            New baselines (e.g. ``TrendBaseline(variance=v)`` loaded from a file, or a fresh
+            ``TrendBaseline(freeze_after=m)`` to restart learning); None keeps the current one.
+        """
+        old_na4, old_nb4 = self.baselines(gear, channel)
+        for b in (na4, nb4):
+            if b is not None and not isinstance(b, TrendBaseline):
+                raise SignalError(f"baselines must be TrendBaseline objects, got {type(b)}")
+        self._baselines[(int(gear), channel)] = (old_na4 if na4 is None else na4,
+                                                 old_nb4 if nb4 is None else nb4)
+
+    def feed(self, chunk):
+        """Add a :class:`gearbox_sim.sensors.chunk.SensorChunk`-like chunk; return new results.
+
+        Parameters
+        ----------
+        chunk : object
+            See :func:`chunk_arrays`.
+
+        Returns
+        -------
+        list of GearResult
+            Results completed by this chunk.
+        """
+        channels, pulses = chunk_arrays(chunk)
+        return self.feed_arrays(chunk.first_sample_index, chunk.sample_rate, channels, pulses)
+
+    def feed_arrays(self, first_sample_index, sample_rate, channels, pulses):
+        """Add one chunk given as arrays; return new results.
+
+        Parameters
+        ----------
+        first_sample_index : int
+            Run index of the first sample.
+        sample_rate : float
+            Sample rate, Hz.
+        channels : dict of str to array_like, shape (n,)
+            Samples per channel name (all the same length).
+        pulses : dict of str to array_like
+            Tachometer pulse times per shaft in this chunk, s.
+
+        Returns
+        -------
+        list of GearResult
+            Results completed by this chunk.
+
+        Raises
+        ------
+        SignalError
+            If a channel or shaft is missing, lengths differ, or the data are malformed (no
+            averager state is changed then).
+        """
+        stacks = {}
+        length = None
+        for s in self.shafts:
+            rows = []
+            for c in self._shaft_channels[s]:
+                if c not in channels:
+                    raise SignalError(f"channel {c!r} is not in the chunk "
+                                      f"(has {sorted(channels)})")
+                a = np.asarray(channels[c], dtype=float)
+                if a.ndim != 1:
+                    raise SignalError(f"channel {c!r} must be 1-D, got shape {a.shape}")
+                if length is None:
+                    length = a.size
+                elif a.size != length:
+                    raise SignalError(f"channel {c!r} has {a.size} samples, others have "
+                                      f"{length}: arrays of unequal length")
+                if not np.all(np.isfinite(a)):
+                    raise SignalError(f"channel {c!r} holds NaN or inf")
+                rows.append(a)
+            if s not in pulses:
+                raise SignalError(f"no pulse times for shaft {s!r} in the chunk")
+            stacks[s] = np.vstack(rows)
+            try:
+                self.averagers[s].check(stacks[s], first_sample_index, sample_rate, pulses[s])
+            except SignalError as exc:
+                raise SignalError(f"shaft {s!r}: {exc}") from None
+        out = []
+        for s in self.shafts:
+            for res in self.averagers[s].feed(stacks[s], first_sample_index, sample_rate,
+                                              pulses[s]):
+                out += self._results(s, res)
+        return out
+
+    def flush(self):
+        """End of the stream: resample the last revolutions; return what that completes.
+
+        Returns
+        -------
+        list of GearResult
+            Results completed.
+        """
+        out = []
+        for s in self.shafts:
+            for res in self.averagers[s].flush():
+                out += self._results(s, res)
+        return out
+
+    def run(self, chunks):
+        """Analyse an iterable of chunks to its end.
+
+        Parameters
+        ----------
+        chunks : iterable
+            SensorChunk-like objects, in order.
+
+        Yields
+        ------
+        GearResult
+            Every result, in order of completion.
+        """
+        for chunk in chunks:
+            yield from self.feed(chunk)
+        yield from self.flush()
+
+    def _results(self, shaft, res):
+        out = []
+        names = self._shaft_channels[shaft]
+        gs = [g for g in self.gears if g.shaft == shaft]
+        for g in gs:
+            meshes = [g.teeth] + [o.teeth for o in gs if o is not g]
+            for c in self.channels[g.gear]:
+                x = res.average[names.index(c)]
+                na4, nb4 = self._baselines[(g.gear, c)]
+                ind = gear_indicators(x, meshes, self.shaft_orders, na4, nb4,
+                                      tooth_offset=g.tooth_offset + self.tooth_offset)
+                out.append(GearResult(
+                    gear=g, channel=c, index=res.index, indicators=ind.values,
+                    undefined=ind.undefined, revolutions=res.revolutions,
+                    dropped=res.dropped, dropped_total=res.counters["dropped_total"],
+                    suspected_tooth=ind.suspected_tooth, confidence=ind.confidence,
+                    tooth_offset=g.tooth_offset + self.tooth_offset, tsa=x,
+                    t_first=res.t_first, t_last=res.t_last,
+                    t_last_sample=res.t_last_sample, shaft_speed=1.0 / res.mean_period,
+                    counters=res.counters, detail=ind))
+        return out
+
+
+__all__ = ["Analyzer", "GearSpec", "GearResult", "DEFAULT_GEARS", "default_channels",
+           "chunk_arrays", "INDICATORS", "SHAFTS"]

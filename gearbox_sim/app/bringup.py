@@ -1,0 +1,225 @@
+"""The ``bringup`` executable (``make run``): simulator, diagnostics and recorder in one process.
+
+The three nodes (:class:`~gearbox_sim.nodes.simulator.SimulatorNode`,
+:class:`~gearbox_diagnostics.nodes.diagnostics.DiagnosticsNode`,
+:class:`~gearbox_sim.nodes.recorder.RecorderNode`) share one process and one executor, on the
+seed paper's scenario with the crack by default (``--scenario crack``), for ``--duration``
+seconds of wall time (default 20). The run leaves a folder ``runs/<timestamp>-<scenario>/``
+holding the bag (``bag/``: every topic, /gearbox/condition and /diagnostics included) and,
+when ``gearbox report`` is installed, its plots (``report/``). At the end it prints where the
+run is and the indicator summary: the last ``GearCondition`` of every gear and channel, read
+back from the bag (so the summary is also a check that the bag holds the results).
+
+Executor: single-threaded by default. The recorder writes on its own thread, so the executor
+only runs the simulator's timer, the diagnostics callbacks and the recorder's queue puts;
+``benchmarks/bench_recorder.py --bringup`` measured both executors (docs/recording.md): the
+multi-threaded one used 10-13 % more CPU and kept the pace worse (real-time factor 0.95-0.98
+against 1.0-1.1), its heavier dispatch not repaid by what the GIL lets run in parallel.
+``--executor multi`` selects it anyway.
+
+Stopping: after ``--duration``, on Ctrl-C / SIGTERM, or when the recorder stops on a write
+error (full disk: exit status 1). The simulator is destroyed first, the in-flight messages
+are given ``--drain`` seconds to arrive, then the recorder closes the bag.
+"""
+
+import os
+import signal
+import sys
+import time
+
+import rclpy
+from rclpy.executors import (ExternalShutdownException, MultiThreadedExecutor,
+                             SingleThreadedExecutor)
+from rclpy.parameter import Parameter
+
+from gearbox_sim.interfaces import messages
+
+from gearbox_sim.ros import lifecycle
+from gearbox_sim.errors import GearboxError
+from gearbox_sim.nodes.recorder import (RecorderNode, ignore_signals_while_closing,
+                                        init_with_signals, stop_requested)
+
+DESCRIPTION = (
+    "Bringup: simulator, diagnostics and recorder in one process on the paper's crack "
+    "scenario; leaves the bag (and the report) in runs/<timestamp>-<scenario>/ and prints "
+    "the indicator summary."
+)
+
+EPILOG = """examples:
+  bringup                                 # 20 s of the crack scenario, real time
+  bringup --scenario healthy --duration 60
+  bringup --ros-args --params-file my.yaml   # node sections: simulator, diagnostics, recorder
+"""
+
+#: indicators shown in the summary table (when the diagnostics node publishes them)
+SUMMARY_INDICATORS = ("rms", "kurtosis", "fm4", "m6a", "na4", "nb4")
+
+
+def _add_arguments(parser):
+    parser.add_argument("--scenario", default="crack",
+                        help="named scenario of the simulator (default: crack, the paper's "
+                             "5 mm root crack on tooth 11 of the input pinion)")
+    parser.add_argument("--duration", type=float, default=20.0, metavar="S",
+                        help="wall-clock seconds to run (default 20)")
+    parser.add_argument("--runs-dir", default="runs", metavar="DIR",
+                        help="parent folder of the run folder (default ./runs)")
+    parser.add_argument("--executor", choices=("single", "multi"), default="single",
+                        help="executor of the three nodes (default single; see the doc)")
+    parser.add_argument("--drain", type=float, default=0.5, metavar="S",
+                        help="s given to in-flight messages after the simulator stops")
+    parser.add_argument("--no-report", action="store_true",
+                        help="do not render 'gearbox report' into the run folder")
+
+
+def run_folder(runs_dir, scenario, now=None):
+    """Return a new run folder path ``<runs_dir>/<YYYYmmdd-HHMMSS>-<scenario>`` (unique)."""
+    stamp = time.strftime("%Y%m%d-%H%M%S", time.localtime(now))
+    base = os.path.join(os.path.abspath(runs_dir), f"{stamp}-{scenario}")
+    path, k = base, 1
+    while os.path.exists(path):
+        k += 1
+        path = f"{base}-{k}"
+    return path
+
+
+def condition_summary(bag_path):
+    """Return the indicator summary lines: last GearCondition per (gear, channel) in a bag."""
+    from gearbox_sim import bag
+
+    last = {}
+    for m in bag.read_messages(bag_path, [messages.CONDITION_TOPIC]):
+        msg = m.decode()
+        last[(msg.gear, msg.channel)] = msg
+    if not last:
+        return ["no GearCondition recorded (run too short for one average?)"]
+    levels = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
+    lines = []
+    for (gear, channel), msg in sorted(last.items()):
+        values = dict(zip(msg.indicator_names, msg.indicator_values))
+        shown = "  ".join(f"{k}={values[k]:.3g}" for k in SUMMARY_INDICATORS if k in values)
+        tooth = (f"suspected tooth {msg.suspected_tooth} "
+                 f"({msg.suspected_tooth_confidence:.2f})" if msg.suspected_tooth else
+                 "no suspected tooth")
+        lines.append(f"{gear:6s} {channel:22s} {levels.get(msg.status, msg.status):5s} "
+                     f"{shown}  {tooth}; {msg.revolutions_averaged} revs")
+    return lines
+
+
+def _render_report(bag_path, out):
+    """Run ``gearbox report`` on the bag if it is installed; return a line saying what."""
+    from gearbox_sim.app import gearbox as cli
+
+    module = cli._load("report")
+    if module is None:
+        return "report: 'gearbox report' is not installed, skipped"
+    import argparse
+    parser = argparse.ArgumentParser(prog="gearbox report")
+    module.add_arguments(parser)
+    import contextlib
+    import io
+    try:
+        # its table is in <out>/summary.txt; the console gets bringup's own summary
+        with contextlib.redirect_stdout(io.StringIO()):
+            module.run(parser.parse_args([bag_path, "--out", out]))
+    except GearboxError as exc:
+        return f"report: not rendered: {exc}"
+    pngs = sorted(n for n in os.listdir(out) if n.endswith(".png"))
+    return f"report: {out} ({len(pngs)} figures, summary.txt)"
+
+
+def _stop(executor, nodes, drain):
+    """Stop the run: no callback in flight, drain without the simulator, close the bag.
+
+    The executor is shut down first (it waits for the callbacks running on its threads), so
+    no node is destroyed under a running callback; the recorder and the diagnostics node then
+    get ``drain`` seconds on a fresh executor for the messages still in flight; the recorder
+    is always closed, whatever fails before; further SIGINT / SIGTERM are ignored meanwhile.
+    """
+    ignore_signals_while_closing()
+    try:
+        executor.shutdown(timeout_sec=10.0)
+    except Exception as exc:  # keep going: the bag must be closed
+        print(f"bringup: executor shutdown: {exc}", file=sys.stderr)
+    rest = [n for name, n in nodes.items() if name != "simulator"]
+    if rest and drain > 0 and rclpy.ok():
+        ex = SingleThreadedExecutor()
+        try:
+            for node in rest:
+                ex.add_node(node)
+            ex.spin_until_future_complete(rclpy.task.Future(), timeout_sec=drain)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        finally:
+            ex.shutdown()
+    for name in ("simulator", "recorder", "diagnostics"):
+        node = nodes.pop(name, None)
+        if node is None:
+            continue
+        try:
+            node.destroy_node()
+        except Exception as exc:
+            print(f"bringup: destroying {name}: {exc}", file=sys.stderr)
+    rclpy.try_shutdown()
+
+
+def main(argv=None):
+    """Entry point of ``bringup``; returns the exit status."""
+    args, ros_args = lifecycle.parse("bringup", DESCRIPTION, argv, _add_arguments, EPILOG)
+    from gearbox_diagnostics.nodes.diagnostics import DiagnosticsNode
+    from gearbox_sim.nodes.simulator import SimulatorNode, configure_dds
+
+    folder = run_folder(args.runs_dir, args.scenario)
+    bag_path = os.path.join(folder, "bag")
+    configure_dds()
+    init_with_signals(ros_args)
+    nodes = {}
+    status = 0
+    executor = (MultiThreadedExecutor(num_threads=3) if args.executor == "multi"
+                else SingleThreadedExecutor())
+    try:
+        nodes["diagnostics"] = DiagnosticsNode()
+        nodes["simulator"] = SimulatorNode(parameter_overrides=[
+            Parameter("scenario", value=args.scenario)])
+        # the recorder last: the others' topics are in the local graph already, so it
+        # subscribes to them in its constructor, before the simulator's first chunk; it
+        # creates the run folder
+        nodes["recorder"] = RecorderNode(parameter_overrides=[
+            Parameter("output", value=bag_path), Parameter("discovery_period", value=0.1)])
+        for node in nodes.values():
+            executor.add_node(node)
+        print(f"bringup: running '{args.scenario}' for {args.duration:g} s "
+              f"({args.executor}-threaded executor); bag: {bag_path}", flush=True)
+        recorder = nodes["recorder"]
+        executor.spin_until_future_complete(recorder.done, timeout_sec=args.duration)
+        if recorder.done.done():
+            status = 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        print("bringup: interrupted, closing the bag", file=sys.stderr)
+    except GearboxError as exc:
+        print(f"bringup: error: {exc}", file=sys.stderr)
+        status = 2
+    except Exception as exc:
+        if not stop_requested(exc):
+            raise
+        # the interrupt surfaced inside an rclpy call (as a RuntimeError)
+        print("bringup: interrupted, closing the bag", file=sys.stderr)
+    finally:
+        _stop(executor, nodes, args.drain)
+    if status == 2 or not os.path.isfile(os.path.join(bag_path, "metadata.yaml")):
+        return status or 1
+    print(f"bringup: run folder {folder}")
+    print(f"bringup: bag {bag_path}")
+    print("bringup: indicator summary (last GearCondition per gear and channel):")
+    for line in condition_summary(bag_path):
+        print(f"  {line}")
+    if not args.no_report:
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # the bag is closed now
+        try:
+            print(f"bringup: {_render_report(bag_path, os.path.join(folder, 'report'))}")
+        except KeyboardInterrupt:
+            print("bringup: report interrupted")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

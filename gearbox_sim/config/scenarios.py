@@ -1,0 +1,63 @@
+"""Named scenarios: small overlays on the default configuration (the seed paper's cases).
+
+Each scenario is a description and a dict of dotted overrides applied on top of the loaded
+configuration by :func:`gearbox_sim.config.load_config`. The six ready cases are the paper's:
+a healthy gearbox and a 5 mm root crack on tooth 11 of the input pinion, each with a maximum
+combined geometrical error of 0, 10 and 20 um.
+"""
+
+from gearbox_sim.errors import ConfigError
+
+#: crack of the paper: 5 mm fillet crack on tooth 11 of the 23-tooth input pinion
+_CRACK = {"crack.gear": 1, "crack.tooth": 11, "crack.length": 0.005}
+_HEALTHY = {"crack.length": 0.0}
+
+
+def _scenario(name, description, overrides):
+    full = dict(overrides)
+    full["scenario.name"] = name
+    full["scenario.description"] = description
+    return name, (description, full)
+
+
+#: scenario name -> (description, dotted overrides)
+SCENARIOS = dict([
+    _scenario("healthy", "Healthy gearbox, no geometrical errors (the paper's 0 um case).",
+              {**_HEALTHY, "errors.max_combined": 0.0}),
+    _scenario("crack", "5 mm root crack on tooth 11 of the input pinion, no geometrical errors.",
+              {**_CRACK, "errors.max_combined": 0.0}),
+    _scenario("crack-10um", "5 mm root crack on tooth 11 of the input pinion, 10 um maximum "
+              "combined pitch and profile error.", {**_CRACK, "errors.max_combined": 10e-6}),
+    _scenario("crack-20um", "5 mm root crack on tooth 11 of the input pinion, 20 um maximum "
+              "combined pitch and profile error.", {**_CRACK, "errors.max_combined": 20e-6}),
+    _scenario("healthy-10um", "Healthy gearbox, 10 um maximum combined pitch and profile error.",
+              {**_HEALTHY, "errors.max_combined": 10e-6}),
+    _scenario("healthy-20um", "Healthy gearbox, 20 um maximum combined pitch and profile error.",
+              {**_HEALTHY, "errors.max_combined": 20e-6}),
+])
+
+
+def get_scenario(name):
+    """Return the description and overrides of a named scenario.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SCENARIOS`.
+
+    Returns
+    -------
+    (description, overrides) : tuple of (str, dict)
+        ``overrides`` maps dotted parameter names to values (a copy: safe to modify).
+
+    Raises
+    ------
+    ConfigError
+        Unknown name; the message lists the known ones.
+    """
+    try:
+        description, overrides = SCENARIOS[name]
+    except (KeyError, TypeError):
+        raise ConfigError(f"unknown scenario {name!r}; known scenarios: "
+                          f"{', '.join(SCENARIOS)}") from None
+    return description, dict(overrides)

@@ -1,0 +1,782 @@
+"""Equations of motion of the 26-DOF two-stage spur gearbox (seed paper eqs. [4]-[33]).
+
+The model is the coupled torsional / transverse lumped model of Jia, Howard et al. (seed
+paper): motor, four gears and load in torsion; the four gears in x (along the pressure line)
+and y; six bearings in x and y.  This module holds the state layout, the assembly of the
+parameters from a :class:`~gearbox_sim.config.GearboxConfig`, a pure numpy reference
+right-hand side, the static equilibrium the runs start from, the linearised model used for
+the step-size check, and the energy bookkeeping.  The compiled kernel
+(``src/gearbox_kernel.c``) implements exactly the same equations; :func:`rhs` is its reference.
+
+State
+-----
+``x = [q, dq/dt]`` with the 26 positions ``q`` in :data:`STATE_ORDER` order (rad for the six
+angles, m for the 20 displacements), then their 26 velocities.
+
+Sign conventions (those of the seed paper): every angle is positive in its gear's running
+direction, so at the nominal speed all six angles grow.  The mesh deflections along the lines
+of action are::
+
+    delta_12 = r1 th1 - r2 th2 - x1 + x2          (eqs. [5], [6], [30])
+    delta_34 = r3 th3 - r4 th4 + x3 - x4          (eqs. [7], [8], [32])
+
+and the mesh forces ``F = k (delta - e) + c d(delta)/dt``, ``e`` the combined profile and pitch
+error of the meshing teeth.  ``F`` acts as ``-r1 F`` on gear 1, ``+r2 F`` on gear 2, ``+F`` on
+``x1`` and ``-F`` on ``x2`` (mesh 3-4: ``-r3 F``, ``+r4 F``, ``-F`` on ``x3``, ``+F`` on ``x4``),
+which is ``-dV/dq`` of the mesh spring energy ``V = k (delta - e)**2 / 2``.  Friction (eqs. [31],
+[33]) gives ``F_f = mu_eff F`` on ``y1`` (+) and ``y2`` (-) (mesh 3-4: ``y3`` (-), ``y4`` (+)) and
+the moments ``-arm_pinion_eff F`` on the pinion and ``+arm_wheel_eff F`` on the wheel, with the
+signed effective coefficients of :class:`~gearbox_sim.model.mesh_table.MeshTable`.
+
+Departures from the paper (see docs/physics-dynamics.md for the reasoning)
+---------------------------------------------------------------------------
+1. Bearings: each shaft sits on its own two bearings.  Input shaft: gear 1 on b1 and b2.
+   Intermediate shaft: b3 - gear 2 - gear 3 - b4 (gears 2 and 3 joined by the shaft stiffness
+   ``k_s``).  Output shaft: gear 4 on b5 and b6.  The paper's eq. [12] lists ``x_b5`` for gear 3
+   (and eqs. [22]-[23] then give b5 to two gears); we use ``x2`` there, as eq. [16] already
+   does in y.
+2. Error sign: eqs. [10]-[11] and [30] carry the error term of mesh 1-2 with the sign opposite
+   to eqs. [5]-[6].  We use ``F12 = k12 (delta_12 - e_12) + c12 d(delta_12)/dt`` everywhere
+   (consistent with [5]-[6] and with mesh 3-4, eqs. [7]-[8], [12]-[13], [32]), the only choice
+   for which the forces derive from one spring energy.
+3. Mesh damping acts on the mesh deflection rate (it does in the paper's equations too);
+   ``c = 2 zeta sqrt(k_mean m_eq)``, ``m_eq = I_p I_w / (I_p r_w**2 + I_w r_p**2)``.
+4. Load torque: ``T_load > 0`` resists the rotation (eq. [9] with ``T_Load -> -T_load``).
+5. Motor: the paper prescribes no motor law.  Ours is a PI speed controller on the motor torque
+   with feed-forward of the load torque reflected through the ideal ratio::
+
+       T_in = T_load / i + K_p (w_set - w_in) + K_i (th_ref(t) - th_in),
+       th_ref(t) = th_ref0 + w_set (t - t_ref0)
+
+   The integral of the speed error is written as the angle lag behind a reference angle that
+   turns at the set speed, so no extra state is needed.  ``K_p = 2 zeta w_b J``,
+   ``K_i = w_b**2 J`` with ``J`` the total inertia reflected to the motor, ``w_b`` the
+   configured bandwidth and ``zeta = 1``.
+6. Pitch errors: eq. [3] per gear from the gear's own angle, ``sum_k a_k sin(k th + phi_k)``.
+7. Optional contact loss (``dynamics.contact_loss``): the mesh force is zero while
+   ``delta - e <= 0`` (teeth apart) and is clamped at >= 0 (the damper cannot pull).
+8. Gravity and gyroscopic terms are neglected, as in the paper.
+"""
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from gearbox_sim.errors import ConfigError, IntegrationError
+
+#: the 26 generalised coordinates, in state-vector order (velocities follow in the same order)
+STATE_ORDER = (
+    ("theta_in", "theta_1", "theta_2", "theta_3", "theta_4", "theta_out")
+    + tuple(f"x{i}" for i in range(1, 5)) + tuple(f"y{i}" for i in range(1, 5))
+    + tuple(f"xb{i}" for i in range(1, 7)) + tuple(f"yb{i}" for i in range(1, 7)))
+NDOF = 26
+NSTATE = 2 * NDOF
+TH_IN, TH1, TH2, TH3, TH4, TH_OUT = range(6)
+X1, Y1, XB1, YB1 = 6, 10, 14, 20
+#: indices of the 12 bearing DOF (xb1..xb6, yb1..yb6), the accelerometer locations
+BEARING_DOF = tuple(range(XB1, XB1 + 12))
+#: gear attached to each bearing (0-based gear index) under the one-shaft-two-bearings reading
+BEARING_GEAR = (0, 0, 1, 2, 3, 3)
+#: which gear angle each shaft's encoder and tachometer read: input gear 1, intermediate
+#: gear 2, output gear 4 (indices into the positions)
+SHAFT_DOF = (TH1, TH2, TH4)
+#: kernel table columns (MeshTable.kernel_columns order)
+COL_K, COL_MU, COL_ARM_P, COL_ARM_W, COL_E = range(5)
+#: samples per revolution of the pitch-error tables used by the compiled kernel
+PITCH_TABLE_POINTS = 4096
+
+
+@dataclass(frozen=True)
+class GearboxParameters:
+    """Physical parameters of the lumped model, SI units.
+
+    Attributes
+    ----------
+    teeth : tuple of 4 int
+        Tooth numbers of gears 1..4.
+    base_radius : ndarray, shape (4,)
+        Base-circle radii ``r_1..r_4``, m.
+    gear_mass : ndarray, shape (4,)
+        Gear masses ``m_1..m_4``, kg.
+    inertia : ndarray, shape (6,)
+        ``I_in, I_1..I_4, I_L``, kg m^2.
+    bearing_mass : float
+        ``m_b``, kg.
+    bearing_stiffness, bearing_damping : float
+        ``k_b`` (N/m) and ``q_b`` (N s/m) of each bearing and its support.
+    shaft_transverse_stiffness : float
+        ``k_s``, N/m.
+    shaft_torsional_stiffness : float
+        ``k_st`` of the intermediate shaft, N m/rad.
+    coupling_stiffness, coupling_damping : float
+        ``k_c`` (N m/rad) and ``q_c`` (N m s/rad) of the two flexible couplings.
+    mesh_damping_ratio : float
+        ``zeta`` of the mesh damping.
+    controller_bandwidth : float
+        Speed-controller bandwidth ``w_b``, rad/s.
+    contact_loss : bool
+        Whether teeth may separate (mesh force clamped at 0).
+    input_speed : float
+        Set point of the input shaft speed, rad/s.
+    load_torque : float
+        Resisting torque on the output shaft, N m (> 0 brakes).
+    """
+
+    teeth: tuple
+    base_radius: np.ndarray
+    gear_mass: np.ndarray
+    inertia: np.ndarray
+    bearing_mass: float
+    bearing_stiffness: float
+    bearing_damping: float
+    shaft_transverse_stiffness: float
+    shaft_torsional_stiffness: float
+    coupling_stiffness: float
+    coupling_damping: float
+    mesh_damping_ratio: float
+    controller_bandwidth: float
+    contact_loss: bool
+    input_speed: float
+    load_torque: float
+
+    @property
+    def ratio(self):
+        """Overall reduction ratio ``z2 z4 / (z1 z3)`` (3.678 for 23/45, 25/47)."""
+        z = self.teeth
+        return z[1] * z[3] / (z[0] * z[2])
+
+    def mass_vector(self):
+        """Diagonal of the mass matrix, shape (26,), kg or kg m^2 in STATE_ORDER order."""
+        m = np.empty(NDOF)
+        m[:6] = self.inertia
+        m[6:10] = self.gear_mass
+        m[10:14] = self.gear_mass
+        m[14:26] = self.bearing_mass
+        return m
+
+    def rigid_mode(self):
+        """Angles of the rigid-body rotation per rad of gear 1, shape (26,).
+
+        Zero for the translations; ``1, 1, r1/r2, r1/r2, r1 r3/(r2 r4), r1 r3/(r2 r4)`` for
+        ``theta_in, theta_1..theta_4, theta_out``: the motion that leaves every spring
+        unstretched.
+        """
+        r = self.base_radius
+        s = np.zeros(NDOF)
+        s[[TH_IN, TH1]] = 1.0
+        s[[TH2, TH3]] = r[0] / r[1]
+        s[[TH4, TH_OUT]] = r[0] * r[2] / (r[1] * r[3])
+        return s
+
+
+@dataclass
+class Model:
+    """Everything the right-hand side needs: parameters, mesh tables, errors, controller.
+
+    Attributes
+    ----------
+    params : GearboxParameters
+        Physical parameters.
+    table12, table34 : ndarray, shape (n, 5)
+        Mesh tables (``MeshTable.kernel_columns()``) of mesh 1-2 (over the angle of gear 1)
+        and mesh 3-4 (over the angle of gear 3).
+    span12, span34 : float
+        Reference-gear angle covered by each table, rad (``2 pi`` times its revolutions).
+    pitch_amplitude, pitch_phase : ndarray, shape (4, 3)
+        Pitch-error harmonics of eq. [3] per gear: ``a_k`` in m and ``phi_k`` in rad of
+        ``sum_k a_k sin(k theta + phi_k)``.
+    mesh_damping : ndarray, shape (2,)
+        ``c12, c34``, N s/m.
+    kp, ki : float
+        Speed-controller gains, N m s/rad and N m/rad.
+    theta_ref0, t_ref0 : float
+        Reference angle (rad) of the motor at time ``t_ref0`` (s).
+    torque_ff : float
+        Motor feed-forward torque ``T_load / ratio``, N m.
+    """
+
+    params: GearboxParameters
+    table12: np.ndarray
+    table34: np.ndarray
+    span12: float = 2 * np.pi
+    span34: float = 2 * np.pi
+    pitch_amplitude: np.ndarray = field(default_factory=lambda: np.zeros((4, 3)))
+    pitch_phase: np.ndarray = field(default_factory=lambda: np.zeros((4, 3)))
+    mesh_damping: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    kp: float = 0.0
+    ki: float = 0.0
+    theta_ref0: float = 0.0
+    t_ref0: float = 0.0
+    torque_ff: float = 0.0
+
+    @property
+    def has_pitch_errors(self):
+        """Whether any pitch-error amplitude is non-zero."""
+        return bool(np.any(self.pitch_amplitude != 0.0))
+
+
+# ---------------------------------------------------------------------------------------------
+# assembly
+
+def _positive(name, value, allow_zero=False):
+    value = float(value)
+    if not np.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+        rng = ">= 0" if allow_zero else "> 0"
+        raise ConfigError(f"{name} = {value!r} is out of range: must be finite and {rng}")
+    return value
+
+
+def parameters_from_config(config):
+    """Assemble :class:`GearboxParameters` from a configuration.
+
+    Parameters
+    ----------
+    config : gearbox_sim.config.GearboxConfig
+        Validated configuration (SI units).  Gear masses / inertias of 0 are computed from
+        the geometry as solid steel discs (``gearbox_sim.model.geometry``).
+
+    Returns
+    -------
+    GearboxParameters
+    """
+    from gearbox_sim.model import geometry
+    d, op = config.dynamics, config.operating
+    gears = geometry.gears_from_config(config)
+    teeth = tuple(int(g.teeth) for g in gears)
+    base = np.array([g.base_radius for g in gears], dtype=float)
+    mass, inertia = (np.asarray(a, dtype=float) for a in geometry.gear_mass_inertia(config))
+    for i in range(4):
+        _positive(f"dynamics.gear_mass[{i}]", mass[i])
+        _positive(f"dynamics.gear_inertia[{i}]", inertia[i])
+    return GearboxParameters(
+        teeth=teeth, base_radius=base, gear_mass=mass,
+        inertia=np.array([_positive("dynamics.motor_inertia", d.motor_inertia), *inertia,
+                          _positive("dynamics.load_inertia", d.load_inertia)]),
+        bearing_mass=_positive("dynamics.bearing_mass", d.bearing_mass),
+        bearing_stiffness=_positive("dynamics.bearing_stiffness", d.bearing_stiffness),
+        bearing_damping=_positive("dynamics.bearing_damping", d.bearing_damping, True),
+        shaft_transverse_stiffness=_positive("dynamics.shaft_transverse_stiffness",
+                                             d.shaft_transverse_stiffness),
+        shaft_torsional_stiffness=_positive("dynamics.shaft_torsional_stiffness",
+                                            d.shaft_torsional_stiffness),
+        coupling_stiffness=_positive("dynamics.coupling_stiffness", d.coupling_stiffness),
+        coupling_damping=_positive("dynamics.coupling_damping", d.coupling_damping, True),
+        mesh_damping_ratio=_positive("dynamics.mesh_damping_ratio", d.mesh_damping_ratio, True),
+        controller_bandwidth=2 * np.pi * _positive("dynamics.speed_controller_bandwidth_hz",
+                                                   d.speed_controller_bandwidth_hz),
+        contact_loss=bool(d.contact_loss),
+        input_speed=_positive("operating.input_speed_rpm", op.input_speed_rpm) * np.pi / 30,
+        load_torque=_positive("operating.load_torque", op.load_torque, True))
+
+
+def _table_span(table):
+    return 2 * np.pi * float(getattr(table, "revolutions", 1))
+
+
+def reflected_inertia(params):
+    """Total inertia reflected to the motor shaft, kg m^2 (``sum I_j s_j**2``)."""
+    s = params.rigid_mode()[:6]
+    return float(np.sum(params.inertia * s ** 2))
+
+
+def mesh_damping(params, k12_mean, k34_mean):
+    """Mesh damping ``c = 2 zeta sqrt(k_mean m_eq)`` of both meshes, N s/m, shape (2,).
+
+    ``m_eq = I_p I_w / (I_p r_w**2 + I_w r_p**2)`` is the torsional equivalent mass of the
+    pair along the line of action (literature.md section 3).
+    """
+    inertia, r = params.inertia[1:5], params.base_radius
+    out = []
+    for (p, w), k in zip(((0, 1), (2, 3)), (k12_mean, k34_mean)):
+        m_eq = inertia[p] * inertia[w] / (inertia[p] * r[w] ** 2 + inertia[w] * r[p] ** 2)
+        out.append(2 * params.mesh_damping_ratio * np.sqrt(k * m_eq))
+    return np.array(out)
+
+
+def build_model(params, mesh12, mesh34, pitch_amplitude=None, pitch_phase=None):
+    """Build a :class:`Model` from parameters, the two mesh tables and the pitch errors.
+
+    Parameters
+    ----------
+    params : GearboxParameters
+        Physical parameters.
+    mesh12, mesh34 : gearbox_sim.model.mesh_table.MeshTable
+        Mesh tables of mesh 1-2 (reference gear 1) and mesh 3-4 (reference gear 3).
+    pitch_amplitude, pitch_phase : array_like, shape (4, 3), optional
+        Pitch-error harmonics per gear, m and rad; zero if omitted.
+
+    Returns
+    -------
+    Model
+        With the controller gains set from the bandwidth and the reference angle at 0 (the
+        start state of :func:`static_equilibrium` sets ``theta_ref0``).
+    """
+    tabs = []
+    for name, table, ref in (("mesh12", mesh12, 0), ("mesh34", mesh34, 2)):
+        if int(table.reference_gear) != ref:
+            raise ConfigError(f"{name}: reference_gear = {table.reference_gear}, expected {ref}")
+        cols = table.kernel_columns()
+        if cols.shape[0] < 2 or not np.all(np.isfinite(cols)):
+            raise ConfigError(f"{name}: the mesh table must have >= 2 finite rows")
+        if np.any(cols[:, COL_K] < 0):
+            raise ConfigError(f"{name}: negative mesh stiffness in the table")
+        tabs.append(cols)
+    amp = np.zeros((4, 3)) if pitch_amplitude is None else np.array(pitch_amplitude, float)
+    phase = np.zeros((4, 3)) if pitch_phase is None else np.array(pitch_phase, float)
+    if amp.shape != (4, 3) or phase.shape != (4, 3):
+        raise ConfigError("pitch errors must have shape (4, 3) (gears x harmonics)")
+    j = reflected_inertia(params)
+    wb = params.controller_bandwidth
+    return Model(
+        params=params, table12=tabs[0], table34=tabs[1],
+        span12=_table_span(mesh12), span34=_table_span(mesh34),
+        pitch_amplitude=amp, pitch_phase=phase,
+        mesh_damping=mesh_damping(params, tabs[0][:, COL_K].mean(), tabs[1][:, COL_K].mean()),
+        kp=2.0 * wb * j, ki=wb ** 2 * j, torque_ff=params.load_torque / params.ratio)
+
+
+def model_from_config(config, mesh_tables=None, pitch=None):
+    """Build the :class:`Model` of a configuration (mesh tables and errors included).
+
+    Parameters
+    ----------
+    config : gearbox_sim.config.GearboxConfig
+        Validated configuration.
+    mesh_tables : tuple of 2 MeshTable, optional
+        Reuse these tables instead of building them (``gearbox_sim.model.mesh.build_mesh_tables``).
+    pitch : ndarray (4, 3) or tuple of two, optional
+        Pitch-error amplitudes (m), or ``(amplitudes, phases)``; default
+        ``gearbox_sim.model.tooth_errors.pitch_error_coefficients(config)``.
+
+    Returns
+    -------
+    Model
+    """
+    if mesh_tables is None:
+        from gearbox_sim.model import mesh
+        mesh_tables = mesh.build_mesh_tables(config)
+    if pitch is None:
+        from gearbox_sim.model import tooth_errors
+        pitch = tooth_errors.pitch_error_coefficients(config)
+    amp, phase = pitch if isinstance(pitch, tuple) else (pitch, None)
+    return build_model(parameters_from_config(config), mesh_tables[0], mesh_tables[1],
+                       amp, phase)
+
+
+# ---------------------------------------------------------------------------------------------
+# mesh functions
+
+def interpolate(table, span, theta):
+    """Linear periodic interpolation of a mesh table.
+
+    Parameters
+    ----------
+    table : ndarray, shape (n, c)
+        Rows on the uniform grid ``span * i / n``, ``i = 0..n-1``.
+    span : float
+        Angle the table covers, rad.
+    theta : float
+        Reference-gear angle, rad (any value; taken modulo ``span``).
+
+    Returns
+    -------
+    values : ndarray, shape (c,)
+        Interpolated columns.
+    slope : ndarray, shape (c,)
+        Their derivative with respect to ``theta`` (per rad) on that grid interval.
+    """
+    n = table.shape[0]
+    u = theta * (n / span)
+    w = u - n * np.floor(u / n)
+    i = int(w)
+    f = w - i
+    if i >= n:
+        i -= n
+    j = i + 1 if i + 1 < n else 0
+    diff = table[j] - table[i]
+    return table[i] + f * diff, diff * (n / span)
+
+
+def pitch_error(model, theta):
+    """Pitch errors of the four gears (eq. [3]) and their angle derivatives.
+
+    Parameters
+    ----------
+    model : Model
+        Model with ``pitch_amplitude`` / ``pitch_phase`` of shape (4, 3).
+    theta : ndarray, shape (4,)
+        Angles of gears 1..4, rad.
+
+    Returns
+    -------
+    e : ndarray, shape (4,)
+        Pitch errors, m.
+    de : ndarray, shape (4,)
+        ``d e / d theta``, m/rad.
+    """
+    k = np.arange(1, 4)
+    arg = np.outer(theta, k) + model.pitch_phase
+    a = model.pitch_amplitude
+    return np.sum(a * np.sin(arg), axis=1), np.sum(a * k * np.cos(arg), axis=1)
+
+
+def motor_torque(t, x, model):
+    """Motor torque of the PI speed controller with load feed-forward, N m."""
+    theta_ref = model.theta_ref0 + model.params.input_speed * (t - model.t_ref0)
+    return (model.torque_ff + model.kp * (model.params.input_speed - x[NDOF + TH_IN])
+            + model.ki * (theta_ref - x[TH_IN]))
+
+
+def mesh_state(x, model):
+    """Deflections, errors, mesh functions and forces of both meshes at state ``x``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (52,)
+        State.
+    model : Model
+        Model.
+
+    Returns
+    -------
+    dict
+        Per mesh (lists of 2): ``delta``, ``ddelta`` (m, m/s), ``e``, ``de`` (error and its
+        time derivative, m, m/s), ``k`` (N/m), ``dk`` (dk/dt, N/(m s)), ``mu``, ``arm_p``,
+        ``arm_w`` (-, m, m), ``force`` (normal mesh force, N), ``elastic`` (its spring part,
+        N), ``contact`` (bool).
+    """
+    p = model.params
+    q, v = x[:NDOF], x[NDOF:]
+    r = p.base_radius
+    ep, dep = pitch_error(model, q[TH1:TH4 + 1])
+    out = {key: [] for key in ("delta", "ddelta", "e", "de", "k", "dk", "mu", "arm_p",
+                               "arm_w", "force", "elastic", "contact")}
+    for m, (pin, whl, sx, table, span) in enumerate((
+            (0, 1, -1.0, model.table12, model.span12),
+            (2, 3, 1.0, model.table34, model.span34))):
+        tp, tw = TH1 + pin, TH1 + whl
+        xp, xw = X1 + pin, X1 + whl
+        delta = r[pin] * q[tp] - r[whl] * q[tw] + sx * (q[xp] - q[xw])
+        ddelta = r[pin] * v[tp] - r[whl] * v[tw] + sx * (v[xp] - v[xw])
+        val, slope = interpolate(table, span, q[tp])
+        e = val[COL_E] + ep[pin] + ep[whl]
+        de = slope[COL_E] * v[tp] + dep[pin] * v[tp] + dep[whl] * v[tw]
+        k = val[COL_K]
+        elastic = k * (delta - e)
+        force = elastic + model.mesh_damping[m] * ddelta
+        contact = True
+        if p.contact_loss:
+            if delta - e <= 0.0:
+                contact, elastic, force = False, 0.0, 0.0
+            elif force < 0.0:
+                force = 0.0
+        for key, value in (("delta", delta), ("ddelta", ddelta), ("e", e), ("de", de),
+                           ("k", k), ("dk", slope[COL_K] * v[tp]), ("mu", val[COL_MU]),
+                           ("arm_p", val[COL_ARM_P]), ("arm_w", val[COL_ARM_W]),
+                           ("force", force), ("elastic", elastic), ("contact", contact)):
+            out[key].append(value)
+    return out
+
+
+def generalized_forces(t, x, model, ms=None):
+    """Generalised forces on the 26 coordinates (right-hand sides of eqs. [4]-[29]).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    x : ndarray, shape (52,)
+        State.
+    model : Model
+        Model.
+    ms : dict, optional
+        Precomputed :func:`mesh_state`.
+
+    Returns
+    -------
+    ndarray, shape (26,)
+        N m for the angles, N for the displacements.
+    """
+    p = model.params
+    q, v = x[:NDOF], x[NDOF:]
+    r = p.base_radius
+    if ms is None:
+        ms = mesh_state(x, model)
+    Q = np.zeros(NDOF)
+    kc, qc, kst = p.coupling_stiffness, p.coupling_damping, p.shaft_torsional_stiffness
+    # torsion: couplings, intermediate shaft, motor and load (eqs. [4]-[9])
+    tc_in = kc * (q[TH_IN] - q[TH1]) + qc * (v[TH_IN] - v[TH1])
+    tc_out = kc * (q[TH4] - q[TH_OUT]) + qc * (v[TH4] - v[TH_OUT])
+    t_st = kst * (q[TH2] - q[TH3])
+    Q[TH_IN] = motor_torque(t, x, model) - tc_in
+    Q[TH1] = tc_in
+    Q[TH2] = -t_st
+    Q[TH3] = t_st
+    Q[TH4] = -tc_out
+    Q[TH_OUT] = tc_out - p.load_torque
+    # meshes (eqs. [5]-[8], [10]-[17], [30]-[33])
+    for m, (pin, whl, sx) in enumerate(((0, 1, -1.0), (2, 3, 1.0))):
+        f = ms["force"][m]
+        Q[TH1 + pin] += -r[pin] * f - ms["arm_p"][m] * f
+        Q[TH1 + whl] += r[whl] * f + ms["arm_w"][m] * f
+        Q[X1 + pin] += -sx * f
+        Q[X1 + whl] += sx * f
+        ff = ms["mu"][m] * f
+        Q[Y1 + pin] += -sx * ff
+        Q[Y1 + whl] += sx * ff
+    # shafts on bearings (eqs. [10]-[29], one shaft per bearing pair)
+    ks, kb, qb = p.shaft_transverse_stiffness, p.bearing_stiffness, p.bearing_damping
+    for g0, b0 in ((X1, XB1), (Y1, YB1)):
+        g = q[g0:g0 + 4]
+        b = q[b0:b0 + 6]
+        sp = ks * (g[np.array(BEARING_GEAR)] - b)        # force of each shaft segment
+        Q[g0:g0 + 4] -= np.bincount(BEARING_GEAR, sp, minlength=4)
+        Q[b0:b0 + 6] += sp - kb * b - qb * v[b0:b0 + 6]
+        s23 = ks * (g[1] - g[2])                          # gear 2 - gear 3 segment
+        Q[g0 + 1] -= s23
+        Q[g0 + 2] += s23
+    return Q
+
+
+def rhs(t, x, model):
+    """Right-hand side ``dx/dt`` of the 26-DOF model (pure numpy reference).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    x : ndarray, shape (52,)
+        State: 26 positions then 26 velocities (:data:`STATE_ORDER`).
+    model : Model
+        Model.
+
+    Returns
+    -------
+    ndarray, shape (52,)
+        ``[velocities, accelerations]``.
+    """
+    x = np.asarray(x, dtype=float)
+    out = np.empty(NSTATE)
+    out[:NDOF] = x[NDOF:]
+    out[NDOF:] = generalized_forces(t, x, model) / model.params.mass_vector()
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# energy bookkeeping
+
+def energy(x, model):
+    """Mechanical energy (kinetic plus every spring incl. the meshes) at state ``x``, J.
+
+    The motor's controller is treated as an external torque, so its "spring" is not included.
+    """
+    p = model.params
+    q, v = x[:NDOF], x[NDOF:]
+    ms = mesh_state(x, model)
+    kin = 0.5 * np.sum(p.mass_vector() * v ** 2)
+    pot = 0.5 * p.coupling_stiffness * ((q[TH_IN] - q[TH1]) ** 2 + (q[TH4] - q[TH_OUT]) ** 2)
+    pot += 0.5 * p.shaft_torsional_stiffness * (q[TH2] - q[TH3]) ** 2
+    for g0, b0 in ((X1, XB1), (Y1, YB1)):
+        g, b = q[g0:g0 + 4], q[b0:b0 + 6]
+        pot += 0.5 * p.shaft_transverse_stiffness * (np.sum((g[np.array(BEARING_GEAR)] - b) ** 2)
+                                                     + (g[1] - g[2]) ** 2)
+        pot += 0.5 * p.bearing_stiffness * np.sum(b ** 2)
+    for m in range(2):
+        if ms["contact"][m]:
+            pot += 0.5 * ms["k"][m] * (ms["delta"][m] - ms["e"][m]) ** 2
+    return float(kin + pot)
+
+
+def power_terms(t, x, model):
+    """Power flows at state ``x``, W; ``dE/dt = motor - load - dissipation + friction + param``.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    x : ndarray, shape (52,)
+        State.
+    model : Model
+        Model.
+
+    Returns
+    -------
+    dict
+        ``motor`` (``T_in w_in``), ``load`` (``T_load w_out``), ``dissipation`` (viscous:
+        couplings, bearings, meshes; >= 0), ``friction`` (power of the tooth friction forces
+        and moments; <= 0 when the friction table dissipates), ``parametric`` (power the
+        angle-dependent stiffness and errors put into the mesh springs,
+        ``-k (delta - e) de/dt + (dk/dt) (delta - e)**2 / 2``).
+    """
+    p = model.params
+    v = x[NDOF:]
+    ms = mesh_state(x, model)
+    diss = p.coupling_damping * ((v[TH_IN] - v[TH1]) ** 2 + (v[TH4] - v[TH_OUT]) ** 2)
+    diss += p.bearing_damping * np.sum(v[XB1:] ** 2)
+    fric = 0.0
+    param = 0.0
+    for m, (pin, whl, sx) in enumerate(((0, 1, -1.0), (2, 3, 1.0))):
+        f, fe = ms["force"][m], ms["elastic"][m]
+        diss += (f - fe) * ms["ddelta"][m]
+        fric += f * (-ms["arm_p"][m] * v[TH1 + pin] + ms["arm_w"][m] * v[TH1 + whl]
+                     + ms["mu"][m] * sx * (v[Y1 + whl] - v[Y1 + pin]))
+        if ms["contact"][m]:
+            d = ms["delta"][m] - ms["e"][m]
+            param += -fe * ms["de"][m] + 0.5 * ms["dk"][m] * d * d
+    return {"motor": motor_torque(t, x, model) * v[TH_IN], "load": p.load_torque * v[TH_OUT],
+            "dissipation": float(diss), "friction": float(fric), "parametric": float(param)}
+
+
+# ---------------------------------------------------------------------------------------------
+# linearisation, static equilibrium, step-size limit
+
+def linear_matrices(model, stiffness="mean"):
+    """Stiffness and damping matrices of the model linearised at constant mesh functions.
+
+    Parameters
+    ----------
+    model : Model
+        Model.
+    stiffness : {"mean", "max"}
+        Mesh stiffness used: the table mean (static equilibrium) or its maximum (highest
+        natural frequency); friction terms use the table means.
+
+    Returns
+    -------
+    K, C : ndarray, shape (26, 26)
+        ``M q'' + C q' + K q = f``; ``K`` includes the controller's ``K_i`` on ``theta_in``
+        and is not symmetric when friction is present.
+    """
+    pick = np.mean if stiffness == "mean" else np.max
+    K = np.zeros((NDOF, NDOF))
+    C = np.zeros((NDOF, NDOF))
+    zero = np.zeros(NSTATE)
+    # numerically exact: the forces are affine in q and v at frozen mesh functions
+    frozen = replace(model, table12=np.tile(_frozen_row(model.table12, pick), (2, 1)),
+                     table34=np.tile(_frozen_row(model.table34, pick), (2, 1)),
+                     pitch_amplitude=np.zeros((4, 3)),
+                     params=replace(model.params, contact_loss=False, load_torque=0.0),
+                     torque_ff=0.0, theta_ref0=0.0, t_ref0=0.0)
+    f0 = generalized_forces(0.0, zero, frozen)
+    for j in range(NSTATE):
+        dx = np.zeros(NSTATE)
+        dx[j] = 1.0
+        col = f0 - generalized_forces(0.0, dx, frozen)
+        if j < NDOF:
+            K[:, j] = col
+        else:
+            C[:, j - NDOF] = col
+    return K, C
+
+
+def _frozen_row(table, pick):
+    row = table.mean(axis=0)
+    row[COL_K] = pick(table[:, COL_K])
+    return row
+
+
+def static_equilibrium(model, theta1=0.0):
+    """Start state: static deflections under mean mesh stiffness and load, at nominal speed.
+
+    Solves ``K q = f`` with the mean mesh stiffness, mean friction terms and mean profile error,
+    the load torque and the controller (``K_i`` grounds the motor angle), then shifts the
+    rigid-body rotation so that gear 1 is at ``theta1``; the velocities are the rigid rotation
+    at the set speed (every damper and the controller's proportional term are then idle).
+
+    Parameters
+    ----------
+    model : Model
+        Model; its ``theta_ref0`` / ``t_ref0`` are updated so the controller is in balance.
+    theta1 : float, optional
+        Angle of gear 1 at the start, rad.
+
+    Returns
+    -------
+    ndarray, shape (52,)
+        The start state.
+    """
+    p = model.params
+    K, _ = linear_matrices(model, "mean")
+    f = np.zeros(NDOF)
+    f[TH_IN] = model.torque_ff
+    f[TH_OUT] = -p.load_torque
+    # mean profile error acts like a preload: F = k (delta - e)
+    r = p.base_radius
+    for m, (pin, whl, sx, table) in enumerate(((0, 1, -1.0, model.table12),
+                                               (2, 3, 1.0, model.table34))):
+        ke = np.mean(table[:, COL_K]) * np.mean(table[:, COL_E])
+        arm_p, arm_w = np.mean(table[:, COL_ARM_P]), np.mean(table[:, COL_ARM_W])
+        mu = np.mean(table[:, COL_MU])
+        f[TH1 + pin] -= (-r[pin] - arm_p) * ke
+        f[TH1 + whl] -= (r[whl] + arm_w) * ke
+        f[X1 + pin] -= -sx * ke
+        f[X1 + whl] -= sx * ke
+        f[Y1 + pin] -= -sx * mu * ke
+        f[Y1 + whl] -= sx * mu * ke
+    q = np.linalg.solve(K, f)
+    if not np.all(np.isfinite(q)):
+        raise IntegrationError("static equilibrium: singular stiffness matrix")
+    s = p.rigid_mode()
+    shift = q[TH1] - theta1
+    q = q - shift * s
+    model.theta_ref0 = -shift
+    model.t_ref0 = 0.0
+    x = np.concatenate([q, p.input_speed * s])
+    return x
+
+
+def mesh_deflection(x, model):
+    """Mesh deflections ``delta_12, delta_34`` along the lines of action, m, shape (2,)."""
+    return np.array(mesh_state(x, model)["delta"])
+
+
+def state_matrix(model, stiffness="max"):
+    """First-order state matrix ``A`` (52 x 52) of the linearised model."""
+    K, C = linear_matrices(model, stiffness)
+    minv = 1.0 / model.params.mass_vector()
+    A = np.zeros((NSTATE, NSTATE))
+    A[:NDOF, NDOF:] = np.eye(NDOF)
+    A[NDOF:, :NDOF] = -minv[:, None] * K
+    A[NDOF:, NDOF:] = -minv[:, None] * C
+    return A
+
+
+def natural_frequencies(model, stiffness="mean"):
+    """Undamped natural frequencies of the linearised model, Hz, ascending, shape (26,)."""
+    K, _ = linear_matrices(model, stiffness)
+    minv = 1.0 / model.params.mass_vector()
+    lam = np.linalg.eigvals(minv[:, None] * K)
+    return np.sort(np.sqrt(np.abs(lam.real))) / (2 * np.pi)
+
+
+def rk4_amplification(z):
+    """Magnitude of the RK4 amplification factor ``|1 + z + z^2/2 + z^3/6 + z^4/24|``."""
+    z = np.asarray(z, dtype=complex)
+    return np.abs(1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24)
+
+
+def max_stable_step(model):
+    """Largest fixed RK4 step for which every mode of the linearised model is stable, s.
+
+    Uses the eigenvalues ``lambda`` of the state matrix at the maximum mesh stiffness and
+    finds the largest ``h`` with ``|R(h lambda)| <= 1`` for all of them (bisection; for an
+    undamped mode this is ``2.83 / omega``).
+
+    Returns
+    -------
+    h_max : float
+        Step limit, s.
+    f_max : float
+        Highest natural frequency, Hz (``|lambda|_max / 2 pi``).
+    """
+    lam = np.linalg.eigvals(state_matrix(model, "max"))
+    lam = lam[np.abs(lam) > 1e-9]
+    wmax = float(np.max(np.abs(lam)))
+    lo, hi = 0.0, 3.0 / wmax
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if np.all(rk4_amplification(mid * lam) <= 1.0 + 1e-12):
+            lo = mid
+        else:
+            hi = mid
+    return lo, wmax / (2 * np.pi)

@@ -1,0 +1,162 @@
+"""Build the two mesh tables (:class:`~gearbox_sim.model.mesh_table.MeshTable`) of a config.
+
+For each mesh (1-2 with reference gear 1, 3-4 with reference gear 3) the table holds, on a uniform
+grid of ``table_points_per_tooth`` points per tooth period over one revolution of the reference
+gear: the stiffness of every tooth pair in contact (:mod:`gearbox_sim.model.mesh_stiffness`, with
+the root crack on its tooth when the crack is on one of this mesh's gears), the load-sharing
+ratios, the signed friction coefficient and the moment arms (:mod:`gearbox_sim.model.friction`,
+evaluated at the nominal speed ``operating.input_speed_rpm``), and the combined profile error
+(:mod:`gearbox_sim.model.tooth_errors`). Pitch errors are not tabulated: they depend on each gear's
+own angle and come from :func:`gearbox_sim.model.tooth_errors.pitch_error_coefficients`.
+
+Conventions the integrator relies on (in addition to :mod:`gearbox_sim.model.mesh_table`):
+
+* ``stiffness`` is the translational stiffness ``k_mb`` along the line of action, N/m (eq. [1]).
+* Friction: ``F_f = mu_eff F`` (eqs. [31], [33]); friction torque on the reference gear
+  ``-arm_pinion_eff F`` and on the mating gear ``+arm_wheel_eff F``, each in its own positive
+  rolling sense; this dissipates energy for ``F >= 0`` (see :mod:`gearbox_sim.model.friction`).
+* ``profile_error`` is ``e_12`` (``e_34``) of eqs. [5]-[13], m.
+* The friction columns depend on the nominal speed; rebuild the tables when it changes.
+
+A crack on a mesh's wheel (gear 2 or 4) recurs once per revolution of the wheel, which is not a
+whole number of pinion revolutions. The table of that mesh then spans one revolution of the wheel,
+``revolutions = Z_wheel / Z_ref`` revolutions of the reference gear (``Z_wheel`` tooth periods):
+the stiffness depends only on the mesh phase and on which wheel tooth is in contact, so it is
+periodic with that span (the pinion's teeth are all alike, and the profile error repeats every
+tooth). The integrator takes the reference angle modulo ``2 pi revolutions``.
+"""
+
+import numpy as np
+
+from gearbox_sim.model.friction import mesh_friction
+from gearbox_sim.model.geometry import meshes_from_config
+from gearbox_sim.model.mesh_stiffness import crack_tip_half_thickness, pair_stiffness
+from gearbox_sim.model.mesh_table import MeshTable
+from gearbox_sim.model.tooth_errors import MESH_GEARS, profile_error
+
+MESH_NAMES = ("mesh12", "mesh34")
+
+
+def pinion_speed(config, mesh_index):
+    """Nominal speed of a mesh's pinion (gear 1 or 3), rad/s.
+
+    Parameters
+    ----------
+    config : GearboxConfig
+    mesh_index : int
+        0 for mesh 1-2, 1 for mesh 3-4.
+
+    Returns
+    -------
+    float
+        ``omega_in`` for mesh 1-2, ``omega_in Z1 / Z2`` for mesh 3-4.
+    """
+    w = config.operating.input_speed
+    if mesh_index == 1:
+        w *= config.gears.teeth[0] / config.gears.teeth[1]
+    return w
+
+
+def build_mesh_table(config, mesh_index, crack=True):
+    """Tabulate one mesh over one revolution of its reference gear.
+
+    Parameters
+    ----------
+    config : GearboxConfig
+    mesh_index : int
+        0 for mesh 1-2 (reference gear 1), 1 for mesh 3-4 (reference gear 3).
+    crack : bool, optional
+        Apply ``config.crack`` when it is on one of this mesh's gears (False: healthy table over
+        the same span, for comparison plots).
+
+    Returns
+    -------
+    MeshTable
+    """
+    mesh = meshes_from_config(config)[mesh_index]
+    ref, mate = MESH_GEARS[mesh_index]
+    c = config.crack
+    on_wheel = c.length > 0.0 and c.gear - 1 == mate
+    teeth = mesh.wheel.teeth if on_wheel else mesh.pinion.teeth     # tooth periods spanned
+    revolutions = teeth / mesh.pinion.teeth
+    n = teeth * config.simulation.table_points_per_tooth
+    angle = 2.0 * np.pi * revolutions * np.arange(n) / n
+    s, tooth, wheel_tooth = mesh.contact_positions(angle)
+    used = tooth > 0
+    E, nu = config.material.youngs_modulus, config.material.poisson_ratio
+
+    k = np.zeros(s.shape)
+    k[used] = pair_stiffness(mesh, s[used], E, nu)
+    if crack and c.length > 0.0 and c.gear - 1 == ref:
+        h_q = crack_tip_half_thickness(mesh.pinion, c.length, c.angle)
+        sel = used & (tooth == c.tooth)
+        k[sel] = pair_stiffness(mesh, s[sel], E, nu, pinion_crack_tip=h_q)
+    if crack and on_wheel:
+        h_q = crack_tip_half_thickness(mesh.wheel, c.length, c.angle)
+        sel = used & (wheel_tooth == c.tooth)
+        k[sel] = pair_stiffness(mesh, s[sel], E, nu, wheel_crack_tip=h_q)
+    total = k.sum(axis=1)
+    share = k / total[:, None]
+
+    mu = np.zeros(s.shape)
+    r1 = np.zeros(s.shape)
+    r2 = np.zeros(s.shape)
+    mu[used], r1[used], r2[used] = mesh_friction(config, mesh, s[used],
+                                                 pinion_speed(config, mesh_index))
+    return MeshTable(
+        name=MESH_NAMES[mesh_index], reference_gear=ref, angle=angle, stiffness=total,
+        pair_stiffness=k, pair_tooth=tooth, load_share=share, friction_coefficient=mu,
+        friction_arm_pinion=r1, friction_arm_wheel=r2,
+        mu_eff=np.sum(share * mu, axis=1),
+        arm_pinion_eff=np.sum(share * mu * r1, axis=1),
+        arm_wheel_eff=np.sum(share * mu * r2, axis=1),
+        profile_error=profile_error(config, mesh_index, angle),
+        revolutions=float(revolutions))
+
+
+def build_mesh_tables(config):
+    """Tabulate both meshes: ``(mesh 1-2, mesh 3-4)``.
+
+    Parameters
+    ----------
+    config : GearboxConfig
+
+    Returns
+    -------
+    (MeshTable, MeshTable)
+        Mesh 1-2 (``reference_gear`` 0) and mesh 3-4 (``reference_gear`` 2).
+    """
+    return build_mesh_table(config, 0), build_mesh_table(config, 1)
+
+
+def contact_positions_of_table(config, table):
+    """Line-of-action positions of the pairs of a table's grid (for plots and checks).
+
+    Parameters
+    ----------
+    config : GearboxConfig
+    table : MeshTable
+
+    Returns
+    -------
+    ndarray, shape (n, max_pairs)
+        m from T1; NaN in unused slots.
+    """
+    mesh = meshes_from_config(config)[MESH_NAMES.index(table.name)]
+    return mesh.contact_positions(table.angle)[0]
+
+
+def wheel_teeth_of_table(config, table):
+    """Mating-gear tooth numbers of the pairs of a table's grid (1..Z_wheel, 0 unused).
+
+    Parameters
+    ----------
+    config : GearboxConfig
+    table : MeshTable
+
+    Returns
+    -------
+    ndarray of int, shape (n, max_pairs)
+    """
+    mesh = meshes_from_config(config)[MESH_NAMES.index(table.name)]
+    return mesh.contact_positions(table.angle)[2]

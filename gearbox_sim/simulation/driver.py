@@ -1,0 +1,229 @@
+"""Offline / live simulation: model + compiled integrator + sensors, advanced in chunks.
+
+``Simulation(config)`` builds the mesh tables, the model and its start state, then ``advance(n)``
+returns one :class:`~gearbox_sim.sensors.chunk.SensorChunk` of ``n`` samples at a time. The
+simulator node and ``gearbox simulate`` both use this class.
+
+Start: the static equilibrium at the nominal speed (:func:`gearbox_sim.model.dynamics.
+static_equilibrium`: mean mesh stiffness, load, controller in balance), then a silent warm-up
+of :data:`WARMUP_DURATION` (0.25 s, not recorded) so the mesh-frequency response has built up
+(it takes ~30 ms from the static state) and the slow coupling modes excited by the difference
+between the mean-stiffness and the true mean deflection have died down.  Sample 0 is the
+instant after the warm-up; the shafts keep the angles they reached (the tachometer pulses do
+not start at t = 0) and the controller's reference angle is carried over.
+
+Live changes (:meth:`Simulation.reconfigure`) take effect at the next chunk boundary and keep
+the state: load torque, input speed set point (the controller's reference angle stays
+continuous), crack (gear, tooth, length, angle), geometrical errors, friction, the sensor chain
+(noise, ADC, filter, encoder lines) and the chunk length.  Anything that changes the mechanical
+system or the time grid (geometry, material, masses, stiffnesses, step, sample rate, seed,
+table grid) is refused with the list of parameters; start a new run for those.
+"""
+
+import time
+
+import numpy as np
+
+from gearbox_sim.model import dynamics
+from gearbox_sim.config import flatten
+from gearbox_sim.errors import ConfigError
+from gearbox_sim.kernel.integrator import Integrator
+from gearbox_sim.sensors.model import SensorModel
+
+#: silent settling time before sample 0, s
+WARMUP_DURATION = 0.25
+#: dotted parameter prefixes that may change during a run
+LIVE_PARAMETERS = ("operating.", "crack.", "errors.", "friction.", "sensors.accelerometer.",
+                   "sensors.encoder.", "scenario.", "simulation.chunk_duration",
+                   "dynamics.speed_controller_bandwidth_hz", "dynamics.contact_loss")
+#: prefixes whose change requires new mesh tables (friction depends on the nominal speed)
+TABLE_PARAMETERS = ("crack.", "errors.", "friction.", "operating.input_speed_rpm")
+
+
+def changed_parameters(old, new):
+    """Dotted names of the parameters that differ between two configurations, sorted."""
+    a, b = flatten(old.to_dict()), flatten(new.to_dict())
+    return sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+
+
+def _default_tables(config):
+    from gearbox_sim.model.mesh import build_mesh_tables
+    return build_mesh_tables(config)
+
+
+def _default_pitch(config):
+    from gearbox_sim.model.tooth_errors import pitch_error_coefficients
+    return pitch_error_coefficients(config)
+
+
+class Simulation:
+    """A running simulation of the gearbox.
+
+    Parameters
+    ----------
+    config : gearbox_sim.config.GearboxConfig
+        Validated configuration.
+    energy : bool, optional
+        Integrate the work terms too (:attr:`work`); slower, for verification.
+    mesh_builder : callable, optional
+        ``config -> (MeshTable, MeshTable)``; default ``gearbox_sim.model.mesh.build_mesh_tables``.
+    pitch_builder : callable, optional
+        ``config -> (4, 3) amplitudes`` or ``(amplitudes, phases)``; default
+        ``gearbox_sim.model.tooth_errors.pitch_error_coefficients``.
+    warmup : float, optional
+        Settling time integrated before sample 0, s (default :data:`WARMUP_DURATION`; 0 starts
+        the samples at the static equilibrium itself).
+
+    Attributes
+    ----------
+    config : GearboxConfig
+        Configuration in force.
+    model : dynamics.Model
+        Model in force.
+    integrator : Integrator
+        The compiled integrator.
+    """
+
+    def __init__(self, config, energy=False, mesh_builder=None, pitch_builder=None,
+                 warmup=WARMUP_DURATION):
+        self._mesh_builder = mesh_builder or _default_tables
+        self._pitch_builder = pitch_builder or _default_pitch
+        self.config = config
+        self._tables = self._mesh_builder(config)
+        self.model = dynamics.model_from_config(config, self._tables,
+                                                self._pitch_builder(config))
+        x0 = dynamics.static_equilibrium(self.model)
+        self.sensors = SensorModel(config)
+        h, sps = config.simulation.time_step, config.steps_per_sample
+        n_warm = int(round(float(warmup) * self.sensors.sample_rate))
+        if n_warm > 0:
+            pre = Integrator(self.model, x0, h, sps)
+            for start in range(0, n_warm, 10000):           # bounded memory
+                pre.advance(min(10000, n_warm - start))
+            x0 = pre.state
+            # restart the clock at 0 with the controller's reference angle carried over
+            self.model.theta_ref0 += self.model.params.input_speed * pre.time
+        self.integrator = Integrator(self.model, x0, h, sps, energy=energy)
+        self._wall = 0.0
+        self._last_state = x0
+
+    @property
+    def sample_rate(self):
+        """Output sample rate, Hz."""
+        return self.sensors.sample_rate
+
+    @property
+    def sample_index(self):
+        """Index of the next sample to be produced."""
+        return self.integrator.sample_index
+
+    @property
+    def time(self):
+        """Simulated time of the next sample, s."""
+        return self.sample_index / self.sample_rate
+
+    @property
+    def state(self):
+        """Current 52-value state (copy)."""
+        return self.integrator.state
+
+    @property
+    def work(self):
+        """Work integrals since the start, J (only with ``energy=True``)."""
+        return self.integrator.work
+
+    def advance(self, n_samples=None):
+        """Simulate the next ``n_samples`` samples (default: one chunk of the config).
+
+        Returns
+        -------
+        SensorChunk
+            With ``extra["state"]`` the exact 52-value state at each sample, shape (52, n).
+
+        Raises
+        ------
+        IntegrationError
+            If the state stops being finite.
+        """
+        n = self.config.samples_per_chunk if n_samples is None else int(n_samples)
+        t0 = time.perf_counter()
+        out = self.integrator.advance(n)
+        chunk = self.sensors.process(out)
+        chunk.extra["state"] = out.state
+        self._wall += time.perf_counter() - t0
+        self._last_state = out.end_state
+        return chunk
+
+    def reconfigure(self, new_config):
+        """Apply a new configuration at the current chunk boundary, keeping the state.
+
+        Parameters
+        ----------
+        new_config : GearboxConfig
+            Validated configuration differing only in live parameters (:data:`LIVE_PARAMETERS`).
+
+        Returns
+        -------
+        list of str
+            The dotted names of the parameters that changed.
+
+        Raises
+        ------
+        ConfigError
+            If a non-live parameter changed, the changed model would make the step unstable,
+            or the sample rate is too low for the new speed (nothing is applied then).
+        """
+        changed = changed_parameters(self.config, new_config)
+        frozen = [k for k in changed if not k.startswith(LIVE_PARAMETERS)]
+        if frozen:
+            raise ConfigError(f"cannot change {', '.join(frozen)} during a run (only "
+                              f"{', '.join(p.rstrip('.') for p in LIVE_PARAMETERS)}); "
+                              f"start a new simulation")
+        if not changed:
+            return []
+        tables = self._tables
+        if any(k.startswith(TABLE_PARAMETERS) for k in changed):
+            tables = self._mesh_builder(new_config)
+        model = dynamics.model_from_config(new_config, tables, self._pitch_builder(new_config))
+        old = self.model
+        # keep the controller's reference angle continuous at the switch instant
+        t = self.integrator.time
+        model.theta_ref0 = old.theta_ref0 + old.params.input_speed * (t - old.t_ref0)
+        model.t_ref0 = t
+        h_max, f_max = dynamics.max_stable_step(model)
+        if self.integrator.time_step > h_max:
+            raise ConfigError(
+                f"change refused: simulation.time_step = {self.integrator.time_step:.3g} s is "
+                f"above the RK4 stability limit {h_max:.3g} s of the changed model (highest "
+                f"natural frequency {f_max:.0f} Hz)")
+        self.sensors.configure(new_config)          # may refuse (sample rate vs speed)
+        self.integrator.set_model(model, check=False)
+        self.integrator.max_stable_step = h_max
+        self.model, self._tables, self.config = model, tables, new_config
+        return changed
+
+    def health(self):
+        """Integrator health: progress, finiteness, size of the state, speed, mesh load.
+
+        Returns
+        -------
+        dict
+            ``sample_index``, ``time`` (s), ``steps``, ``time_step`` and ``max_stable_step``
+            (s), ``finite`` (bool), ``max_abs_displacement`` (m, over the 20 translations),
+            ``input_speed`` and ``input_speed_set`` (rad/s), ``mesh_deflection`` (m, 2),
+            ``real_time_factor`` (simulated / wall time spent in :meth:`advance`).
+        """
+        x = self.integrator.state
+        finite = bool(np.all(np.isfinite(x)))
+        sim_t = self.time
+        return {
+            "sample_index": self.sample_index, "time": sim_t,
+            "steps": self.integrator.step_index, "time_step": self.integrator.time_step,
+            "max_stable_step": self.integrator.max_stable_step, "finite": finite,
+            "max_abs_displacement": float(np.max(np.abs(x[6:dynamics.NDOF]))),
+            "input_speed": float(x[dynamics.NDOF + dynamics.TH_IN]),
+            "input_speed_set": float(self.model.params.input_speed),
+            "mesh_deflection": dynamics.mesh_deflection(x, self.model).tolist() if finite
+            else [float("nan")] * 2,
+            "real_time_factor": sim_t / self._wall if self._wall > 0 else float("nan"),
+        }

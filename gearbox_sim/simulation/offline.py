@@ -1,0 +1,68 @@
+"""Offline simulation into a rosbag2 bag: the loop shared by ``gearbox simulate`` and the study.
+
+The bag holds what the simulator node publishes: ``/gearbox/accelerometers``,
+``/gearbox/encoders`` and ``/gearbox/tachometer`` (one message each per chunk, logged when the
+chunk's last sample is due) and the ground truth on ``/gearbox/scenario``, plus an MCAP metadata
+record ``scenario`` with the same truth.
+"""
+
+import time
+
+from gearbox_sim.errors import ConfigError
+
+
+def simulate_to_bag(config, duration, out, run_start_ns=0, progress=None):
+    """Simulate ``duration`` seconds of a configuration into a new bag folder.
+
+    Parameters
+    ----------
+    config : GearboxConfig
+        The model, sensors and scenario.
+    duration : float
+        Simulated time, s (> 0).
+    out : str
+        Bag folder to create.
+    run_start_ns : int
+        Stamp of sample 0, ns (0: simulated time; the wall clock for live-like stamps).
+    progress : callable, optional
+        ``progress(simulated_seconds)`` after every chunk.
+
+    Returns
+    -------
+    dict
+        ``samples``, ``messages``, ``seconds`` (simulated), ``wall`` (s), ``sample_rate``.
+    """
+    from gearbox_sim.interfaces import messages
+    from gearbox_sim.bag import BagWriter
+    from gearbox_sim.simulation.driver import Simulation
+    from gearbox_sim.nodes.simulator import scenario_truth
+
+    if not (duration > 0 and duration < 1e7):
+        raise ConfigError(f"duration {duration!r}: must be > 0 s")
+    t0 = time.perf_counter()
+    sim = Simulation(config)
+    fs = sim.sample_rate
+    total = int(round(duration * fs))
+    if total < 1:
+        raise ConfigError(f"duration {duration!r} s is shorter than one sample at {fs:g} Hz")
+    lines = [config.sensors.encoder.lines_per_revolution] * 3
+    truth = scenario_truth(config, 0)
+    per_chunk = config.samples_per_chunk
+    n_msgs = 0
+    with BagWriter(out) as bag:
+        bag.add_metadata("scenario", {k: str(v) for k, v in truth.items()})
+        bag.write(messages.SCENARIO_TOPIC, messages.scenario_message(truth, run_start_ns),
+                  run_start_ns)
+        n_msgs += 1
+        while sim.sample_index < total:
+            chunk = sim.advance(min(per_chunk, total - sim.sample_index))
+            log_ns = run_start_ns + messages.sample_time_ns(chunk.first_sample_index + chunk.n,
+                                                            fs)
+            for topic, msg in messages.chunk_messages(chunk, run_start_ns,
+                                                      lines_per_revolution=lines):
+                bag.write(topic, msg, log_ns)
+                n_msgs += 1
+            if progress is not None:
+                progress(sim.time)
+    return {"samples": total, "messages": n_msgs, "seconds": total / fs,
+            "wall": time.perf_counter() - t0, "sample_rate": fs}
