@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_sim.model import dynamics
+from gearbox_sim.model import dynamics, linear
 
 from gearbox_sim.kernel import integrator
 from gearbox_sim.config import load_config
@@ -19,7 +19,7 @@ from test_dynamics_support import synthetic_model
 def _random_states(model, n, seed=0, violence=1.0):
     """States near the static equilibrium: displacements ~ 10 um, angles ~ 1 mrad."""
     rng = np.random.default_rng(seed)
-    x0 = dynamics.static_equilibrium(model)
+    x0 = linear.static_equilibrium(model)
     scale = violence * np.r_[np.full(6, 1e-3), np.full(20, 1e-5), np.full(6, 1.0),
                              np.full(20, 1e-2)]
     out = x0 + rng.normal(size=(n, 52)) * scale
@@ -103,7 +103,7 @@ def test_friction_dissipates_on_real_tables():
     loaded, velocities those of the rigid rotation).
     """
     model = dynamics.model_from_config(load_config())
-    x0 = dynamics.static_equilibrium(model)
+    x0 = linear.static_equilibrium(model)
     s = model.params.rigid_mode()
     for u in np.linspace(0, 2 * np.pi, 400, endpoint=False):
         x = x0.copy()
@@ -116,7 +116,7 @@ def test_friction_dissipates_on_real_tables():
 def test_static_deflection_is_load_over_stiffness():
     """Without friction and errors the start state has delta = F / k_mean on both meshes."""
     model = synthetic_model()
-    x0 = dynamics.static_equilibrium(model)
+    x0 = linear.static_equilibrium(model)
     p = model.params
     r = p.base_radius
     f12 = p.load_torque * r[2] / (r[1] * r[3])       # output torque back through mesh 3-4
@@ -139,7 +139,7 @@ def test_static_deflection_real_tables_without_friction():
     """Same closed form on the gear-mesh library's tables (friction switched off)."""
     config = load_config(overrides={"friction.coefficient": 0.0})
     model = dynamics.model_from_config(config)
-    x0 = dynamics.static_equilibrium(model)
+    x0 = linear.static_equilibrium(model)
     r = model.params.base_radius
     t = model.params.load_torque
     expected = [t * r[2] / (r[1] * r[3]) / model.table12[:, 0].mean(),
@@ -150,12 +150,12 @@ def test_static_deflection_real_tables_without_friction():
 def test_linear_modes_and_step_limit():
     """Modes of the platform-facts model and the RK4 limit 2.83 / omega of the top mode."""
     model = synthetic_model()
-    f = dynamics.natural_frequencies(model)
+    f = linear.natural_frequencies(model)
     # platform-facts.md: speed control ~5 Hz, couplings 22-61 Hz, highest about 4 kHz
     assert 3.0 < f[0] < 8.0
     assert 15.0 < f[1] < 30.0 and 45.0 < f[2] < 75.0
     assert 3500.0 < f[-1] < 4500.0
-    h_max, f_top = dynamics.max_stable_step(model)
+    h_max, f_top = linear.max_stable_step(model)
     # lightly damped top mode: the limit is the imaginary-axis bound 2.828 / omega (+-3 %)
     assert_allclose(h_max, 2 * np.sqrt(2) / (2 * np.pi * f_top), rtol=0.03)
     # platform-facts.md measured RK4 stable up to about 110 us on this model
@@ -164,9 +164,9 @@ def test_linear_modes_and_step_limit():
 
 def test_rk4_amplification_known_values():
     """|R(z)| of RK4: 1 at z = 0, the real-axis limit -2.785, the imaginary limit 2 sqrt 2."""
-    assert_allclose(dynamics.rk4_amplification(0.0), 1.0, rtol=1e-15)
-    assert_allclose(dynamics.rk4_amplification(-2.785293563405282), 1.0, rtol=1e-12)
-    assert_allclose(dynamics.rk4_amplification(2j * np.sqrt(2)), 1.0, rtol=1e-12)
+    assert_allclose(linear.rk4_amplification(0.0), 1.0, rtol=1e-15)
+    assert_allclose(linear.rk4_amplification(-2.785293563405282), 1.0, rtol=1e-12)
+    assert_allclose(linear.rk4_amplification(2j * np.sqrt(2)), 1.0, rtol=1e-12)
 
 
 def test_mesh_damping_formula():

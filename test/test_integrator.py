@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gearbox_sim.model import dynamics
+from gearbox_sim.model import dynamics, linear
 
 from gearbox_sim.kernel import integrator
 from gearbox_sim.errors import GearboxError, IntegrationError
@@ -23,7 +23,7 @@ def model():
 @pytest.mark.parametrize("energy", [False, True])
 def test_chunked_run_equals_one_run(model, energy):
     """N chunks of any sizes give the same samples and end state bit for bit."""
-    x0 = dynamics.static_equilibrium(model)
+    x0 = linear.static_equilibrium(model)
     one = integrator.Integrator(model, x0, 1e-5, 2, energy=energy)
     ref = one.advance(3000)
     many = integrator.Integrator(model, x0, 1e-5, 2, energy=energy)
@@ -46,7 +46,7 @@ def test_sample_accelerations_are_the_rhs(model):
     assert [dynamics.STATE_ORDER[d] for d in integrator.ACCEL_DOF] == [
         c.replace("b", "xb").replace("_x", "") if c.endswith("_x")
         else c.replace("b", "yb").replace("_y", "") for c in ACCEL_CHANNELS]
-    x0 = dynamics.static_equilibrium(model)
+    x0 = linear.static_equilibrium(model)
     it = integrator.Integrator(model, x0, 2e-5, 1)
     out = it.advance(200)
     for i in (0, 57, 199):
@@ -64,7 +64,7 @@ def test_rk4_fourth_order_convergence():
     m = synthetic_model()
     flat = dynamics.Model(**{**m.__dict__, "table12": np.tile(m.table12.mean(axis=0), (2, 1)),
                              "table34": np.tile(m.table34.mean(axis=0), (2, 1))})
-    x0 = dynamics.static_equilibrium(flat)
+    x0 = linear.static_equilibrium(flat)
     x0[26 + 14] += 0.05                   # kick bearing 1 so every mode is excited
     x0[26 + 1] += 1.0
     ends = {}
@@ -82,8 +82,8 @@ def test_rk4_fourth_order_convergence():
 
 def test_too_large_step_is_refused(model):
     """A step above the linearised model's RK4 limit raises IntegrationError with the numbers."""
-    x0 = dynamics.static_equilibrium(model)
-    h_max, f_top = dynamics.max_stable_step(model)
+    x0 = linear.static_equilibrium(model)
+    h_max, f_top = linear.max_stable_step(model)
     with pytest.raises(IntegrationError, match=r"stability limit .*Hz"):
         integrator.Integrator(model, x0, 1.05 * h_max, 1)
     integrator.Integrator(model, x0, 0.95 * h_max, 1)          # just below: accepted
@@ -91,7 +91,7 @@ def test_too_large_step_is_refused(model):
 
 def test_non_finite_state_is_an_error(model):
     """An unstable run stops with IntegrationError, keeping the last finite sample."""
-    x0 = dynamics.static_equilibrium(model)
+    x0 = linear.static_equilibrium(model)
     it = integrator.Integrator(model, x0, 2e-5, 1)
     it.advance(10)
     it.time_step = 3e-4                                        # forced past the stability check
@@ -106,7 +106,7 @@ def test_non_finite_state_is_an_error(model):
 
 def test_initial_state_checked(model):
     """A NaN or a wrongly sized start state is refused."""
-    x0 = dynamics.static_equilibrium(model)
+    x0 = linear.static_equilibrium(model)
     x0[3] = np.nan
     with pytest.raises(IntegrationError):
         integrator.Integrator(model, x0, 2e-5, 1)
@@ -187,7 +187,7 @@ def test_splitting_at_kinks_restores_accuracy():
     """
     from gearbox_sim.config import load_config
     model = dynamics.model_from_config(load_config())
-    x0 = dynamics.static_equilibrium(model)
+    x0 = linear.static_equilibrium(model)
     n = 1000                                                    # 20 ms at 50 kHz
     ref = integrator.Integrator(model, x0, 2.5e-6, 8).advance(n).state[27]
     err = {}

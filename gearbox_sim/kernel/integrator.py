@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gearbox_sim.model import dynamics
+from gearbox_sim.model import dynamics, linear
 from gearbox_sim.model.dynamics import NDOF, NSTATE
 from gearbox_sim.errors import ConfigError, GearboxError, IntegrationError
 
@@ -328,7 +328,7 @@ class Integrator:
     model : dynamics.Model
         Model (parameters, tables, controller).
     state : array_like, shape (52,)
-        State at sample 0 (e.g. :func:`dynamics.static_equilibrium`).
+        State at sample 0 (e.g. :func:`linear.static_equilibrium`).
     time_step : float
         RK4 step, s; checked against the stability limit of the linearised model.
     steps_per_sample : int
@@ -393,7 +393,7 @@ class Integrator:
             If the step exceeds the RK4 stability limit of the new model.
         """
         if check:
-            h_max, f_max = dynamics.max_stable_step(model)
+            h_max, f_max = linear.max_stable_step(model)
             self.max_stable_step = h_max
             if self.time_step > h_max:
                 raise IntegrationError(

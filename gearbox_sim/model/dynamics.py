@@ -4,8 +4,8 @@ The model is the coupled torsional / transverse lumped model of Jia, Howard et a
 paper): motor, four gears and load in torsion; the four gears in x (along the pressure line)
 and y; six bearings in x and y.  This module holds the state layout, the assembly of the
 parameters from a :class:`~gearbox_sim.config.GearboxConfig`, a pure numpy reference
-right-hand side, the static equilibrium the runs start from, the linearised model used for
-the step-size check, and the energy bookkeeping.  The compiled kernel
+right-hand side and the energy bookkeeping; the linearised model (static equilibrium, natural
+frequencies, step-size limit) is :mod:`gearbox_sim.model.linear`.  The compiled kernel
 (``src/gearbox_kernel.c``) implements exactly the same equations; :func:`rhs` is its reference.
 
 State
@@ -58,11 +58,11 @@ Departures from the paper (see docs/physics-dynamics.md for the reasoning)
 8. Gravity and gyroscopic terms are neglected, as in the paper.
 """
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from gearbox_sim.errors import ConfigError, IntegrationError
+from gearbox_sim.errors import ConfigError
 
 #: the 26 generalised coordinates, in state-vector order (velocities follow in the same order)
 STATE_ORDER = (
@@ -309,7 +309,7 @@ def build_model(params, mesh12, mesh34, pitch_amplitude=None, pitch_phase=None):
     -------
     Model
         With the controller gains set from the bandwidth and the reference angle at 0 (the
-        start state of :func:`static_equilibrium` sets ``theta_ref0``).
+        start state of :func:`gearbox_sim.model.linear.static_equilibrium` sets ``theta_ref0``).
     """
     tabs = []
     for name, table, ref in (("mesh12", mesh12, 0), ("mesh34", mesh34, 2)):
@@ -627,156 +627,6 @@ def power_terms(t, x, model):
             "dissipation": float(diss), "friction": float(fric), "parametric": float(param)}
 
 
-# ---------------------------------------------------------------------------------------------
-# linearisation, static equilibrium, step-size limit
-
-def linear_matrices(model, stiffness="mean"):
-    """Stiffness and damping matrices of the model linearised at constant mesh functions.
-
-    Parameters
-    ----------
-    model : Model
-        Model.
-    stiffness : {"mean", "max"}
-        Mesh stiffness used: the table mean (static equilibrium) or its maximum (highest
-        natural frequency); friction terms use the table means.
-
-    Returns
-    -------
-    K, C : ndarray, shape (26, 26)
-        ``M q'' + C q' + K q = f``; ``K`` includes the controller's ``K_i`` on ``theta_in``
-        and is not symmetric when friction is present.
-    """
-    pick = np.mean if stiffness == "mean" else np.max
-    K = np.zeros((NDOF, NDOF))
-    C = np.zeros((NDOF, NDOF))
-    zero = np.zeros(NSTATE)
-    # numerically exact: the forces are affine in q and v at frozen mesh functions
-    frozen = replace(model, table12=np.tile(_frozen_row(model.table12, pick), (2, 1)),
-                     table34=np.tile(_frozen_row(model.table34, pick), (2, 1)),
-                     pitch_amplitude=np.zeros((4, 3)),
-                     params=replace(model.params, contact_loss=False, load_torque=0.0),
-                     torque_ff=0.0, theta_ref0=0.0, t_ref0=0.0)
-    f0 = generalized_forces(0.0, zero, frozen)
-    for j in range(NSTATE):
-        dx = np.zeros(NSTATE)
-        dx[j] = 1.0
-        col = f0 - generalized_forces(0.0, dx, frozen)
-        if j < NDOF:
-            K[:, j] = col
-        else:
-            C[:, j - NDOF] = col
-    return K, C
-
-
-def _frozen_row(table, pick):
-    row = table.mean(axis=0)
-    row[COL_K] = pick(table[:, COL_K])
-    return row
-
-
-def static_equilibrium(model, theta1=0.0):
-    """Start state: static deflections under mean mesh stiffness and load, at nominal speed.
-
-    Solves ``K q = f`` with the mean mesh stiffness, mean friction terms and mean profile error,
-    the load torque and the controller (``K_i`` grounds the motor angle), then shifts the
-    rigid-body rotation so that gear 1 is at ``theta1``; the velocities are the rigid rotation
-    at the set speed (every damper and the controller's proportional term are then idle).
-
-    Parameters
-    ----------
-    model : Model
-        Model; its ``theta_ref0`` / ``t_ref0`` are updated so the controller is in balance.
-    theta1 : float, optional
-        Angle of gear 1 at the start, rad.
-
-    Returns
-    -------
-    ndarray, shape (52,)
-        The start state.
-    """
-    p = model.params
-    K, _ = linear_matrices(model, "mean")
-    f = np.zeros(NDOF)
-    f[TH_IN] = model.torque_ff
-    f[TH_OUT] = -p.load_torque
-    # mean profile error acts like a preload: F = k (delta - e)
-    r = p.base_radius
-    for m, (pin, whl, sx, table) in enumerate(((0, 1, -1.0, model.table12),
-                                               (2, 3, 1.0, model.table34))):
-        ke = np.mean(table[:, COL_K]) * np.mean(table[:, COL_E])
-        arm_p, arm_w = np.mean(table[:, COL_ARM_P]), np.mean(table[:, COL_ARM_W])
-        mu = np.mean(table[:, COL_MU])
-        f[TH1 + pin] -= (-r[pin] - arm_p) * ke
-        f[TH1 + whl] -= (r[whl] + arm_w) * ke
-        f[X1 + pin] -= -sx * ke
-        f[X1 + whl] -= sx * ke
-        f[Y1 + pin] -= -sx * mu * ke
-        f[Y1 + whl] -= sx * mu * ke
-    q = np.linalg.solve(K, f)
-    if not np.all(np.isfinite(q)):
-        raise IntegrationError("static equilibrium: singular stiffness matrix")
-    s = p.rigid_mode()
-    shift = q[TH1] - theta1
-    q = q - shift * s
-    model.theta_ref0 = -shift
-    model.t_ref0 = 0.0
-    x = np.concatenate([q, p.input_speed * s])
-    return x
-
-
 def mesh_deflection(x, model):
     """Mesh deflections ``delta_12, delta_34`` along the lines of action, m, shape (2,)."""
     return np.array(mesh_state(x, model)["delta"])
-
-
-def state_matrix(model, stiffness="max"):
-    """First-order state matrix ``A`` (52 x 52) of the linearised model."""
-    K, C = linear_matrices(model, stiffness)
-    minv = 1.0 / model.params.mass_vector()
-    A = np.zeros((NSTATE, NSTATE))
-    A[:NDOF, NDOF:] = np.eye(NDOF)
-    A[NDOF:, :NDOF] = -minv[:, None] * K
-    A[NDOF:, NDOF:] = -minv[:, None] * C
-    return A
-
-
-def natural_frequencies(model, stiffness="mean"):
-    """Undamped natural frequencies of the linearised model, Hz, ascending, shape (26,)."""
-    K, _ = linear_matrices(model, stiffness)
-    minv = 1.0 / model.params.mass_vector()
-    lam = np.linalg.eigvals(minv[:, None] * K)
-    return np.sort(np.sqrt(np.abs(lam.real))) / (2 * np.pi)
-
-
-def rk4_amplification(z):
-    """Magnitude of the RK4 amplification factor ``|1 + z + z^2/2 + z^3/6 + z^4/24|``."""
-    z = np.asarray(z, dtype=complex)
-    return np.abs(1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24)
-
-
-def max_stable_step(model):
-    """Largest fixed RK4 step for which every mode of the linearised model is stable, s.
-
-    Uses the eigenvalues ``lambda`` of the state matrix at the maximum mesh stiffness and
-    finds the largest ``h`` with ``|R(h lambda)| <= 1`` for all of them (bisection; for an
-    undamped mode this is ``2.83 / omega``).
-
-    Returns
-    -------
-    h_max : float
-        Step limit, s.
-    f_max : float
-        Highest natural frequency, Hz (``|lambda|_max / 2 pi``).
-    """
-    lam = np.linalg.eigvals(state_matrix(model, "max"))
-    lam = lam[np.abs(lam) > 1e-9]
-    wmax = float(np.max(np.abs(lam)))
-    lo, hi = 0.0, 3.0 / wmax
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if np.all(rk4_amplification(mid * lam) <= 1.0 + 1e-12):
-            lo = mid
-        else:
-            hi = mid
-    return lo, wmax / (2 * np.pi)

@@ -4,7 +4,7 @@
 returns one :class:`~gearbox_sim.sensors.chunk.SensorChunk` of ``n`` samples at a time. The
 simulator node and ``gearbox simulate`` both use this class.
 
-Start: the static equilibrium at the nominal speed (:func:`gearbox_sim.model.dynamics.
+Start: the static equilibrium at the nominal speed (:func:`gearbox_sim.model.linear.
 static_equilibrium`: mean mesh stiffness, load, controller in balance), then a silent warm-up
 of :data:`WARMUP_DURATION` (0.25 s, not recorded) so the mesh-frequency response has built up
 (it takes ~30 ms from the static state) and the slow coupling modes excited by the difference
@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from gearbox_sim.model import dynamics
+from gearbox_sim.model import dynamics, linear
 from gearbox_sim.config import flatten
 from gearbox_sim.errors import ConfigError
 from gearbox_sim.kernel.integrator import Integrator
@@ -92,7 +92,7 @@ class Simulation:
         self._tables = self._mesh_builder(config)
         self.model = dynamics.model_from_config(config, self._tables,
                                                 self._pitch_builder(config))
-        x0 = dynamics.static_equilibrium(self.model)
+        x0 = linear.static_equilibrium(self.model)
         self.sensors = SensorModel(config)
         h, sps = config.simulation.time_step, config.steps_per_sample
         n_warm = int(round(float(warmup) * self.sensors.sample_rate))
@@ -190,7 +190,7 @@ class Simulation:
         t = self.integrator.time
         model.theta_ref0 = old.theta_ref0 + old.params.input_speed * (t - old.t_ref0)
         model.t_ref0 = t
-        h_max, f_max = dynamics.max_stable_step(model)
+        h_max, f_max = linear.max_stable_step(model)
         if self.integrator.time_step > h_max:
             raise ConfigError(
                 f"change refused: simulation.time_step = {self.integrator.time_step:.3g} s is "
