@@ -45,7 +45,6 @@ class _File:
     start_ns: int = None
     end_ns: int = None
     count: int = 0
-    bytes_at_open: int = 0
 
 
 class _AtomicFile:

@@ -54,8 +54,9 @@ def sample_time_ns(sample_index, sample_rate):
 def packed(typecode, values):
     """Return ``values`` as an ``array.array`` for a message's sequence field, by memcpy.
 
-    The generated setters copy a numpy array element by element (about 1.4 ms for 30,000
-    floats); an ``array.array`` of the field's type code is taken as it is.
+    The generated setters copy a numpy array element by element, which dominates the cost of a
+    chunk's messages (docs/simulator-node.md); an ``array.array`` of the field's type code is
+    taken as it is.
 
     Parameters
     ----------

@@ -337,7 +337,7 @@ class Integrator:
         Also integrate the work terms (slower); see :attr:`work`.
     split_at_kinks : bool, optional
         Split the steps in which a tooth pair enters or leaves contact at the table's kinks
-        (default; about 6 % more work, several times more accurate; see the kernel).
+        (default: a little more work, several times more accurate; docs/physics-dynamics.md).
     """
 
     def __init__(self, model, state, time_step, steps_per_sample, energy=False,

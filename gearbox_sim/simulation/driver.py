@@ -105,7 +105,6 @@ class Simulation:
             self.model.theta_ref0 += self.model.params.input_speed * pre.time
         self.integrator = Integrator(self.model, x0, h, sps, energy=energy)
         self._wall = 0.0
-        self._last_state = x0
 
     @property
     def sample_rate(self):
@@ -151,7 +150,6 @@ class Simulation:
         chunk = self.sensors.process(out)
         chunk.extra["state"] = out.state
         self._wall += time.perf_counter() - t0
-        self._last_state = out.end_state
         return chunk
 
     def reconfigure(self, new_config):
