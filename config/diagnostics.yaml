@@ -16,7 +16,7 @@ diagnostics:
       meshes: [1, 1, 2, 2]
       # tooth-attribution offsets, pitches: driving pinions (gears 1, 3) contact ratio - 1,
       # where a root crack weakens the mesh most (analysis.DEFAULT_GEARS); wheels 0
-      tooth_offsets: [0.664, 0.0, 0.678, 0.0]
+      tooth_offsets: [0.663725, 0.0, 0.6777, 0.0]
     channels:                        # averaged per gear: shaft velocity (encoder) and the bearing
                                      # accelerations along the pressure line (x: the mesh force's
                                      # direction; add b<k>_y for the friction direction)

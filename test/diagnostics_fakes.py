@@ -14,10 +14,15 @@ pitches after the pulse, the window the diagnostics attribute to tooth ``k`` of 
 
 import numpy as np
 
-from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS
+from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS, SHAFT_BEARINGS
 from gearbox_sim.sensors.chunk import ACCEL_CHANNELS, SHAFTS, SensorChunk
 
-RATIOS = (1.0, 23.0 / 45.0, 23.0 / 45.0 * 25.0 / 47.0)
+#: tooth counts of gears 1..4
+Z1, Z2, Z3, Z4 = (g.teeth for g in DEFAULT_GEARS)
+#: speed of each shaft over the input shaft's
+RATIOS = (1.0, Z1 / Z2, Z1 / Z2 * Z3 / Z4)
+#: shaft of each bearing 1..6
+BEARING_SHAFT = {b: s for s, bearings in SHAFT_BEARINGS.items() for b in bearings}
 
 
 class SyntheticGearbox:
@@ -74,14 +79,14 @@ class SyntheticGearbox:
         cracked = self.crack_tooth > 0 and tt[-1] >= self.crack_from
         g = np.zeros(n)
         if cracked:
-            centre = (self.crack_tooth - 0.5 + DEFAULT_GEARS[0].tooth_offset) / 23.0
+            centre = (self.crack_tooth - 0.5 + DEFAULT_GEARS[0].tooth_offset) / Z1
             d = (u - centre + 0.5) % 1.0 - 0.5
-            g = np.exp(-0.5 * (d / (0.15 / 23.0)) ** 2) * self.crack_size
+            g = np.exp(-0.5 * (d / (0.15 / Z1)) ** 2) * self.crack_size
             g[tt < self.crack_from] = 0.0
         ang = [2 * np.pi * rr * r for r in RATIOS]
         vel = [2 * np.pi * ff * r for r in RATIOS]
-        m1 = 23 * ang[0]           # mesh 1 phase (gear 1 / gear 2)
-        m2 = 25 * ang[1]           # mesh 2 phase (gear 3 / gear 4)
+        m1 = Z1 * ang[0]           # mesh 1 phase (gear 1 / gear 2)
+        m2 = Z3 * ang[1]           # mesh 2 phase (gear 3 / gear 4)
         # angular velocity: mesh ripple, tiny noise, the crack's dip
         ev = np.vstack([
             vel[0] * (1 + 2e-4 * np.cos(m1) - 2e-3 * g) + 1e-3 * self.rng.standard_normal(n),
@@ -93,13 +98,11 @@ class SyntheticGearbox:
             "input": 2.0 * np.sin(m1) + 0.7 * np.sin(2 * m1 + 0.4) + 3.0 * ring,
             "intermediate": 1.5 * np.sin(m1 + 0.3) + 1.5 * np.sin(m2) + 0.5 * np.sin(2 * m2),
             "output": 1.2 * np.sin(m2 + 0.8) + 0.4 * np.sin(2 * m2 + 0.1)}
-        bearing_shaft = {1: "input", 2: "input", 3: "intermediate", 4: "intermediate",
-                         5: "output", 6: "output"}
         acc = np.empty((len(ACCEL_CHANNELS), n))
         for c, name in enumerate(ACCEL_CHANNELS):
             b = int(name[1])
             scale = 1.0 if name.endswith("_x") else 0.6
-            acc[c] = (scale * shaft_signal[bearing_shaft[b]]
+            acc[c] = (scale * shaft_signal[BEARING_SHAFT[b]]
                       + self.noise * self.rng.standard_normal(n))
         tach = []
         for r in RATIOS:

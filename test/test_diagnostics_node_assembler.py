@@ -2,7 +2,8 @@
 
 import pytest
 
-from gearbox_diagnostics.pipeline.assembler import ChunkAssembler, encoder_channel
+from gearbox_diagnostics.pipeline.assembler import ChunkAssembler
+from gearbox_diagnostics.pipeline.reader import encoder_channel
 from gearbox_sim.interfaces.messages import MessageError
 
 PARTS = ("accel", "encoder", "tach")
@@ -124,11 +125,23 @@ def test_restart_with_an_unchanged_run_stamp_is_found_from_the_late_streak():
     assert asm.counters["restarts"] == 1
 
 
+def test_assembler_flush_releases_what_is_held_and_drops_the_incomplete():
+    asm = ChunkAssembler(("a", "b"), reorder_chunks=10, reorder_timeout=float("inf"))
+    for k in (0, 2, 3):
+        for p in ("a", "b"):
+            asm.add(p, 100 * k, 100, 1000.0, None, 0.0, 1)
+    asm.add("a", 100, 100, 1000.0, None, 0.0, 1)          # chunk 1 never completes
+    asm.add("a", 400, 100, 1000.0, None, 0.0, 1)          # nor chunk 4
+    assert [c["first"] for c in asm.flush()] == [200, 300]
+    assert asm.counters["incomplete"] == 2
+    assert asm.flush() == []
+
+
 def test_pending_chunks_are_bounded():
     asm = ChunkAssembler(PARTS, max_pending=5)
     for k in range(20):
         asm.add("accel", k * N, N, 1000.0, None, 0.0, 1)
-    assert len(asm._pending) == 5
+    assert asm.incomplete_held == 5
     assert asm.counters["incomplete"] == 15
 
 
@@ -158,7 +171,7 @@ def test_node_resumes_after_a_restart_with_an_unchanged_run_stamp(ros_context):
                     node._on_chunk(parts[topic], msg)
             if run == 0:
                 n_first = len(published)
-        counters = node._assembler.counters
+        counters = node._reader.assembler.counters
         assert counters["restarts"] == 1
         assert counters["duplicates"] + counters["late"] == 9
         assert n_first >= 3 * 4              # gear1 (3 channels) averaged in the first run

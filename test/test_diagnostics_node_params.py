@@ -49,7 +49,7 @@ def test_node_constructs_in_a_foreign_context_with_overrides(make_node):
     node = make_node(**{"n_average": 20, "channels.gear1": ["b1_x"]})
     assert node.get_parameter("n_average").value == 20
     assert node._analyzer.channels[1] == ("b1_x",)
-    assert node._parts == {"accel", "encoder", "tach"}
+    assert node._reader.parts == {"accel", "encoder", "tach"}
     d = node.describe_parameter("n_average")
     assert d.read_only and d.integer_range[0].from_value == 1
     assert "revolutions" in d.description
@@ -87,6 +87,7 @@ def test_live_threshold_change_is_validated(make_node):
 def test_baseline_saved_then_loaded(make_node, tmp_path):
     import numpy as np
     from diagnostics_fakes import SyntheticGearbox
+    from gearbox_diagnostics.pipeline.reader import ChunkInput
     path = str(tmp_path / "baseline.yaml")
     node = make_node(**{"n_average": 5, "baseline.averages": 2, "baseline.save_file": path,
                         "channels.gear1": ["b1_x"], "channels.gear2": ["b3_x"],
@@ -96,10 +97,7 @@ def test_baseline_saved_then_loaded(make_node, tmp_path):
         c = g.advance()
         channels = {n: c.accel[i] for i, n in enumerate(c.accel_channels)}
         pulses = dict(zip(c.shafts, c.tach_times))
-        res = node._analyzer.feed_arrays(c.first_sample_index, c.sample_rate, channels,
-                                         pulses)
-        if res:
-            node._handle(res, c.first_sample_index)
+        node._process([ChunkInput(c.first_sample_index, c.sample_rate, c.n, channels, pulses)])
     assert os.path.isfile(path)
     node2 = make_node(**{"n_average": 5, "baseline.file": path, "channels.gear1": ["b1_x"],
                          "channels.gear2": ["b3_x"], "channels.gear3": ["b3_x"],

@@ -21,7 +21,7 @@ import yaml
 #: sha256 of the decoded sensor and scenario messages of the run below
 BAG_DIGEST = "28ade60545fb16aa3a3bd86e1acf5d42cf40ce6905a553d73fd3aa91f0db3f29"
 #: sha256 of ``gearbox analyze --json --averages 10`` of that bag (path left out, keys sorted)
-ANALYZE_DIGEST = "13483867a6d45ba713ea71344a0eedfd4ca14edb80dc853db7a6581cb973f57c"
+ANALYZE_DIGEST = "6d3877b1f5eb821799d672431aef44b4e7b886b9d2f15e9fa86f56f828bf5a88"
 #: sha256 of the scenario's embedded configuration, parsed (JSON, keys sorted)
 CONFIG_DIGEST = "fa03d7695d2c8d2d7ead0edb8d60c0abd883651169b4264b110d0e291229588d"
 SCENARIO = "crack"

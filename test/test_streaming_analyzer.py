@@ -111,7 +111,8 @@ def test_custom_gear_table_and_channels():
 
 
 def test_tooth_offset_shifts_the_attribution():
-    # the dip sits 0.664 pitch into tooth 12's slot: offset 0 calls it 12, the default 11
+    # the dip sits contact ratio - 1 (0.66) pitch into tooth 12's slot: offset 0 calls it
+    # 12, the default 11
     plain = Analyzer(gears=(GearSpec(1, "input", 23, 1),), channels={1: ("input_velocity",)},
                      n_average=10)
     res = list(plain.run(make_chunks(1.2, 1000)))
@@ -125,7 +126,7 @@ def test_frozen_baseline():
     an = Analyzer(n_average=3, baseline_records=2)
     res = [r for r in an.run(make_chunks(1.0, 1000))
            if r.gear.gear == 1 and r.channel == "input_velocity"]
-    na4, _ = an._baselines[(1, "input_velocity")]
+    na4, _ = an.baselines(1, "input_velocity")
     assert len(res) >= 3 and na4.frozen and na4.records == 2
 
 
@@ -198,3 +199,22 @@ def test_baseline_accessors():
         an.baselines(9, "input_velocity")
     with pytest.raises(SignalError, match="TrendBaseline"):
         an.set_baselines(1, "input_velocity", nb4=3.0)
+
+
+def test_restart_starts_every_shaft_with_data_again():
+    chunks = make_chunks(2.2, 1000)
+    idle = Analyzer(n_average=5)
+    idle.restart()                                     # no data yet: nothing to restart
+    assert all(c["restarts"] == 0 for c in idle.counters.values())
+    an = Analyzer(n_average=5)
+    first = [r for c in chunks[:6] for r in an.feed(c)]
+    an.restart()
+    assert all(c["restarts"] == 1 for c in an.counters.values())
+    # the next chunk (sample 6000, not 0) starts the new streams as a fresh analyzer's first
+    second = list(an.run(chunks[6:]))
+    ref = list(Analyzer(n_average=5).run(chunks[6:]))
+    assert first and second and len(second) == len(ref)
+    for x, y in zip(second, ref):
+        assert (x.gear, x.channel) == (y.gear, y.channel)
+        assert_allclose(x.tsa, y.tsa, rtol=0, atol=0)
+    assert all(c["gaps"] == 0 and c["rejected"] == 0 for c in an.counters.values())

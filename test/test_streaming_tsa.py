@@ -182,6 +182,37 @@ def test_restart_resets_cleanly():
         assert a.index == b.index + len(first)
 
 
+def test_public_restart_starts_a_new_stream_at_any_index():
+    x, tk = record(2.0)
+    avg = StreamingTSA(5, P)
+    first = stream(avg, x[:, :7000], tk[tk < 7000 / FS], [1000])
+    avg.restart()
+    # every revolution between two pulses is averaged into a result, dropped for missing
+    # samples, or lost to the restart
+    revolutions = int(np.count_nonzero(tk < 7000 / FS)) - 1
+    assert avg.counters.restarts == 1
+    assert avg.counters.dropped["restart"] == (revolutions - 5 * len(first)
+                                               - avg.counters.dropped["samples"])
+    assert avg.pending == 0 and avg.held_pulses == 0 and avg.buffered_samples == 0
+    # the next chunk continues the sample indices: a new stream, not a late or a gap
+    shifted = tk + 7000 / FS
+    second = stream(avg, x, shifted, [1000], start=7000) + avg.flush()
+    fresh = StreamingTSA(5, P)
+    ref = stream(fresh, x, shifted, [1000], start=7000) + fresh.flush()
+    assert avg.counters.gaps == 0 and avg.counters.rejected == 0
+    assert second and len(second) == len(ref)
+    for a, b in zip(second, ref):
+        assert_allclose(a.average, b.average, rtol=0, atol=0)
+        assert a.index == b.index + len(first)
+
+
+def test_revolutions_per_result():
+    assert StreamingTSA(10, P).revolutions_per_result == 10
+    assert StreamingTSA(10, P, hop=3).revolutions_per_result == 10      # block: hop unused
+    assert StreamingTSA(10, P, mode="sliding", hop=3).revolutions_per_result == 3
+    assert StreamingTSA(10, P, mode="sliding").revolutions_per_result == 10
+
+
 def test_malformed_chunk_raises_and_leaves_state():
     x, tk = record(1.0)
     avg = StreamingTSA(5, P)
@@ -211,15 +242,15 @@ def test_memory_is_bounded():
         j = min(i + 250, x.shape[1])
         sel = (tk >= i / FS) & (tk < j / FS)
         avg.feed(x[:, i:j], i, FS, tk[sel])
-        longest = max(longest, avg._buf.shape[1])
-        assert len(avg._run) <= 4
+        longest = max(longest, avg.buffered_samples)
+        assert avg.held_pulses <= 4
         i = j
     # about two revolutions (250 samples each) plus a chunk
     assert longest < 3 * 250 + 250
     no_tach = StreamingTSA(5, P, max_buffer_seconds=0.5)
     for i in range(0, x.shape[1], 500):
         no_tach.feed(x[:, i:i + 500], i, FS, [])
-    assert no_tach._buf.shape[1] <= 0.5 * FS
+    assert no_tach.buffered_samples <= 0.5 * FS
 
 
 def test_no_pulses_gives_no_result_and_no_error():

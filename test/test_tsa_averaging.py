@@ -8,8 +8,8 @@ from scipy.interpolate import PchipInterpolator
 from gearbox_diagnostics.dsp import indicators
 
 from gearbox_diagnostics.dsp import signals
-from gearbox_diagnostics.dsp.tsa import (SignalError, check_pulses, points_per_revolution,
-                                         pulse_map, tooth_of_point, tsa)
+from gearbox_diagnostics.dsp.tsa import (SignalError, check_points, check_pulses, check_rate,
+                                         points_per_revolution, pulse_map, tooth_of_point, tsa)
 
 
 def ramp_record(fs, f0, duration, ramp, g):
@@ -233,3 +233,14 @@ def test_causal_map():
     assert err_pchip < err_causal < 5e-3
     avg = tsa(x, fs, tk, p, causal=True).average
     assert np.corrcoef(avg, ref)[0, 1] > 0.999
+
+
+def test_rate_and_point_count_checks():
+    assert check_rate(50000) == 50000.0 and isinstance(check_rate(50000), float)
+    for bad in (0.0, -1.0, float("nan"), float("inf"), "fast"):
+        with pytest.raises(SignalError, match="sample rate"):
+            check_rate(bad)
+    assert check_points(8) == 8 and check_points(2507.0) == 2507
+    for bad in (7, 100.5):
+        with pytest.raises(SignalError, match="points_per_rev must be an integer >= 8"):
+            check_points(bad)

@@ -1,19 +1,21 @@
 """``gearbox analyze BAG``: synchronous averages and gear indicators of a recorded run.
 
-Reads the sensor topics of a rosbag2 MCAP bag (:func:`gearbox_sim.bag.read_messages`), rebuilds the
-chunks (:func:`gearbox_sim.interfaces.messages.chunk_from_messages`), runs them through the same
-:class:`~gearbox_diagnostics.pipeline.analysis.Analyzer` as the diagnostics node and prints a table
-per gear of every indicator over time (or, with ``--json``, one JSON document). A malformed message
-is skipped and counted; the averager then sees the missing samples as a gap.
+Reads the sensor topics of a rosbag2 MCAP bag through the same reader as the diagnostics node
+(:func:`gearbox_diagnostics.pipeline.reader.read_bag`: each message validated, the chunks
+reassembled in sample order), runs them through the same
+:class:`~gearbox_diagnostics.pipeline.analysis.Analyzer` and prints a table per gear of every
+indicator over time (or, with ``--json``, one JSON document). A malformed message is skipped and
+counted, its chunk given up as incomplete; the averager then sees the missing samples as a gap.
 """
 
 import json
 import sys
 
-from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS, Analyzer, chunk_arrays
 from gearbox_diagnostics.dsp.indicators import INDICATORS
 from gearbox_diagnostics.dsp.tsa import SignalError
-from gearbox_sim.errors import BagError, ConfigError
+from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS, Analyzer
+from gearbox_diagnostics.pipeline.reader import read_bag, skip
+from gearbox_sim.errors import ConfigError
 
 HELP = "synchronous averages and gear-crack indicators of a recorded bag (table or --json)"
 
@@ -21,9 +23,6 @@ HELP = "synchronous averages and gear-crack indicators of a recorded bag (table 
 SHORT = {"rms": "rms", "peak": "peak", "crest_factor": "crest", "kurtosis": "kurt",
          "fm0": "fm0", "fm4": "fm4", "m6a": "m6a", "m8a": "m8a", "na4": "na4", "nb4": "nb4",
          "er": "er", "sideband_level": "sbl", "envelope_kurtosis": "env_k"}
-
-#: most chunks kept waiting for their other topics before the oldest is given up
-MAX_PENDING = 64
 
 
 def add_arguments(parser):
@@ -90,68 +89,6 @@ def make_analyzer(args):
         raise ConfigError(str(exc)) from None
 
 
-def bag_chunks(path, stats):
-    """Yield the sensor chunks of a bag, in recorded order.
-
-    Parameters
-    ----------
-    path : str
-        Bag folder or ``.mcap`` file.
-    stats : dict
-        Filled with ``messages``, ``chunks``, ``skipped`` (malformed) and ``incomplete``
-        (a chunk missing one of its three topics) counts, and ``errors`` (first few).
-
-    Yields
-    ------
-    gearbox_sim.sensors.chunk.SensorChunk
-        One chunk per complete (accelerometer, encoder, tachometer) triple.
-    """
-    try:
-        from gearbox_sim import bag
-        from gearbox_sim.interfaces import messages
-    except ImportError as exc:
-        raise BagError(f"cannot read bags: {exc}") from None
-    topics = (messages.ACCEL_TOPIC, messages.ENCODER_TOPIC, messages.TACH_TOPIC)
-    stats.update(messages=0, chunks=0, skipped=0, incomplete=0, errors=[])
-    pending = {}
-    for m in bag.read_messages(path, topics=topics):
-        stats["messages"] += 1
-        try:
-            msg = m.decode()
-        except ImportError as exc:
-            raise BagError(f"cannot decode {m.type_name}: {exc} (set up the workspace with "
-                           f"'make setup' and '. ./env.sh')") from None
-        except Exception as exc:  # a corrupt CDR payload: skip that message
-            _skip(stats, f"{m.topic}: cannot decode ({exc})")
-            continue
-        key = (int(msg.first_sample_index), int(msg.sample_count))
-        entry = pending.setdefault(key, {})
-        if m.topic in entry:
-            _skip(stats, f"{m.topic}: second message for samples {key[0]}+{key[1]}")
-            continue
-        entry[m.topic] = msg
-        if len(entry) == 3:
-            del pending[key]
-            try:
-                chunk = messages.chunk_from_messages(entry[topics[0]], entry[topics[1]],
-                                                     entry[topics[2]])
-            except messages.MessageError as exc:
-                _skip(stats, str(exc))
-                continue
-            stats["chunks"] += 1
-            yield chunk
-        elif len(pending) > MAX_PENDING:
-            pending.pop(next(iter(pending)))
-            stats["incomplete"] += 1
-    stats["incomplete"] += len(pending)
-
-
-def _skip(stats, why):
-    stats["skipped"] += 1
-    if len(stats["errors"]) < 5:
-        stats["errors"].append(why)
-
-
 def analyze_bag(path, analyzer):
     """Run a bag through an analyzer.
 
@@ -167,28 +104,26 @@ def analyze_bag(path, analyzer):
     results : list of GearResult
         Every result, in order of completion.
     stats : dict
-        Message counts (see :func:`bag_chunks`).
+        Message counts (see :func:`~gearbox_diagnostics.pipeline.reader.read_bag`).
     """
     stats = {}
     results = []
     checked = False
-    for chunk in bag_chunks(path, stats):
+    for chunk in read_bag(path, stats):
         if not checked:
             _check_channels(analyzer, chunk)
             checked = True
         try:
-            results += analyzer.feed(chunk)
+            results += analyzer.feed_arrays(chunk.first_sample_index, chunk.sample_rate,
+                                            chunk.channels, chunk.pulses)
         except SignalError as exc:
-            _skip(stats, f"chunk at sample {chunk.first_sample_index}: {exc}")
+            skip(stats, f"chunk at sample {chunk.first_sample_index}: {exc}")
     results += analyzer.flush()
     return results, stats
 
 
 def _check_channels(analyzer, chunk):
-    try:
-        have = set(chunk_arrays(chunk)[0])
-    except SignalError:
-        return
+    have = set(chunk.channels)
     wanted = {c for cs in analyzer.channels.values() for c in cs}
     if wanted - have:
         raise ConfigError(f"channel(s) {sorted(wanted - have)} are not in the bag; it has "

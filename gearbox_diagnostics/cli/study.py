@@ -224,7 +224,7 @@ def plot_fig7(case_results, channel, path):
     plt = _pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(14, 7), sharex=True)
     for col, crack in enumerate((True, False)):
-        lo, z = CRACK_TOOTH - 1, 23
+        lo = CRACK_TOOTH - 1
         for name, c, err in CASES:
             if c != crack:
                 continue

@@ -25,7 +25,8 @@ What happens to imperfect streams (each case is counted in :attr:`StreamingTSA.c
   agree with each other are a genuine speed change: the new period is adopted;
 * duplicate or out-of-order chunk (starts before the next expected index, not at 0): rejected
   untouched, ``rejected`` counts it;
-* restart (a chunk starting at sample 0 after data, or a new sample rate): everything pending
+* restart (a chunk starting at sample 0 after data, or a new sample rate; or
+  :meth:`StreamingTSA.restart` for a restart the caller found otherwise): everything pending
   is discarded (counted as dropped ``"restart"``) and averaging starts again; ``restarts``
   counts it. A duplicate of the very first chunk of a run cannot be told from a restart;
 * a revolution whose samples are not all present (start of the stream, buffer overflow while
@@ -171,7 +172,7 @@ class StreamingTSA:
         if points_per_rev is None and teeth is None:
             raise SignalError("give points_per_rev, or teeth to choose it automatically")
         if points_per_rev is not None:
-            _tsa._check_points(points_per_rev)
+            _tsa.check_points(points_per_rev)
         if kind not in ("cubic", "linear"):
             raise SignalError(f"kind must be 'cubic' or 'linear', got {kind!r}")
         if not 0 < period_tolerance < 1:
@@ -237,6 +238,21 @@ class StreamingTSA:
         """Good revolutions collected towards the next result."""
         return len(self._window) if self.mode == "sliding" else self._count
 
+    @property
+    def revolutions_per_result(self):
+        """Revolutions between two results: ``hop`` in sliding mode, else ``N``."""
+        return self.hop if self.mode == "sliding" else self.n_average
+
+    @property
+    def buffered_samples(self):
+        """Samples per channel held while waiting for pulses (bounded by the buffer limit)."""
+        return 0 if self._buf is None else int(self._buf.shape[1])
+
+    @property
+    def held_pulses(self):
+        """Pulse times of the current run still held (a few: the angle map's support)."""
+        return len(self._run)
+
     # ------------------------------------------------------------------ input
     def feed(self, samples, first_sample_index, sample_rate, pulse_times=()):
         """Add one chunk; return the averages it completes.
@@ -269,7 +285,7 @@ class StreamingTSA:
             self.counters.rejected += 1
             return out
         if action == "restart":
-            self._restart()
+            self.restart()
         self._channels = x.shape[0]
         self._fs = fs
         if self._next_index is not None and first > self._next_index:
@@ -308,7 +324,7 @@ class StreamingTSA:
             For malformed input.
         """
         x = _tsa.check_samples(samples, "samples")
-        fs = _tsa._check_rate(sample_rate)
+        fs = _tsa.check_rate(sample_rate)
         if int(first_sample_index) != first_sample_index or first_sample_index < 0:
             raise SignalError(f"first_sample_index must be an integer >= 0, got "
                               f"{first_sample_index!r}")
@@ -354,7 +370,14 @@ class StreamingTSA:
         self._new_run(self._run[-1] if self._run else None)
         return out
 
-    def _restart(self):
+    def restart(self):
+        """Start again as after a chunk at sample 0: drop everything pending.
+
+        What the stream held (the revolutions collected towards the next result and those
+        still waiting to be resampled) is counted as dropped ``"restart"``, ``restarts`` is
+        incremented, and the next chunk fed starts a new stream at any sample index. The
+        point count ``P`` and the counters are kept.
+        """
         self.counters.restarts += 1
         lost = self._pending_revolutions() + self.pending
         self.counters.dropped["restart"] += lost

@@ -470,8 +470,8 @@ def tsa(x, fs, pulse_times, points_per_rev, first_sample_index=0, kind="cubic",
     """
     one_d = np.ndim(x) == 1
     a = check_samples(x)
-    fs = _check_rate(fs)
-    p = _check_points(points_per_rev)
+    fs = check_rate(fs)
+    p = check_points(points_per_rev)
     t = check_pulses(pulse_times)
     times = pulse_map(t, p, causal)
     pos, ok = interpolation_support(times, fs, first_sample_index, a.shape[1], kind)
@@ -491,7 +491,24 @@ def tsa(x, fs, pulse_times, points_per_rev, first_sample_index=0, kind="cubic",
         rows=(rows[0] if one_d else rows) if return_rows else None)
 
 
-def _check_rate(fs):
+def check_rate(fs):
+    """Validate a sample rate.
+
+    Parameters
+    ----------
+    fs : float
+        Sample rate, Hz.
+
+    Returns
+    -------
+    float
+        The rate, Hz.
+
+    Raises
+    ------
+    SignalError
+        If ``fs`` is not a finite number > 0.
+    """
     try:
         fs = float(fs)
     except (TypeError, ValueError):
@@ -501,7 +518,24 @@ def _check_rate(fs):
     return fs
 
 
-def _check_points(points_per_rev):
+def check_points(points_per_rev):
+    """Validate a number of points per revolution.
+
+    Parameters
+    ----------
+    points_per_rev : int
+        Points per revolution ``P``.
+
+    Returns
+    -------
+    int
+        ``P``.
+
+    Raises
+    ------
+    SignalError
+        If ``P`` is not an integer >= 8.
+    """
     if int(points_per_rev) != points_per_rev or points_per_rev < 8:
         raise SignalError(f"points_per_rev must be an integer >= 8, got {points_per_rev!r}")
     return int(points_per_rev)

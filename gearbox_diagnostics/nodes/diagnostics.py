@@ -1,47 +1,26 @@
 """The ``diagnostics`` node: live synchronous averaging and gear-crack indicators on ROS topics.
 
 :class:`DiagnosticsNode` subscribes to ``/gearbox/accelerometers``, ``/gearbox/encoders`` and
-``/gearbox/tachometer`` (reliable), validates every message
-(:func:`gearbox_sim.interfaces.messages.check_chunk_message`,
-:func:`~gearbox_sim.interfaces.messages.tach_pulses`; a bad one is rejected with a throttled
-warning and counted), reassembles the three messages of each chunk (:class:`ChunkAssembler`: in
-sample order, duplicates and late copies rejected, a short reorder window for chunks that arrive
-out of order, a restart at sample 0 detected), and feeds them to the averaging library
-(:class:`gearbox_diagnostics.pipeline.analysis.Analyzer`: one streaming averager per shaft). Every
-``n_average`` revolutions of a shaft it publishes, for each gear on that shaft and each of its
-channels, a ``gearbox/msg/GearCondition`` on ``/gearbox/condition``, and the status of every gear
-as a ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` (one status per gear, plus one for the
-input streams). Levels come from :mod:`gearbox_diagnostics.condition.thresholds` (absolute rules
-for FM4 / M6A / M8A / kurtosis, whose healthy value is known, so a crack present from the first
-revolution is flagged; baseline rules for the trend indicators NA4 / NB4). A gear whose results
-stop (no tachometer, no pulses of its shaft, no data) is STALE with the reason. The averaged
-waveform of each shaft is published at a low rate on ``/gearbox/tsa/<shaft>``
-(``std_msgs/Float64MultiArray``, one row per channel).
+``/gearbox/tachometer`` (reliable) and hands every message to the pure pipeline: a
+:class:`~gearbox_diagnostics.pipeline.reader.MessageReader` validates it (a bad one is rejected
+with a throttled warning and counted) and reassembles the chunks, a
+:class:`~gearbox_diagnostics.pipeline.monitor.ConditionMonitor` averages them per shaft and
+judges each gear. Every ``n_average`` revolutions of a shaft the node publishes a
+``gearbox/msg/GearCondition`` on ``/gearbox/condition`` per gear on that shaft and channel, and
+a ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` (one status per gear, STALE with the
+reason when its results stop; one for the input streams); the averaged waveforms of each shaft
+go out at a low rate on ``/gearbox/tsa/<shaft>`` (``std_msgs/Float64MultiArray``).
 
-The node does its work in the subscription callback of the message that completes a chunk, so a
+The work is done in the subscription callback of the message that completes a chunk, so a
 result is published as soon as the last sample it needs has arrived. All callbacks share one
-mutually exclusive callback group: the node is safe in a multi-threaded executor too.
-
-Choices (docs/diagnostics-node.md has the measurements behind them):
-
-* The paper averages the input shaft's angular velocity; here each gear is judged on its shaft's
-  encoder velocity and the x accelerations (along the pressure line) of its shaft's bearings.
-  Absolute rules judge only the accelerometers (``absolute_channels``): the simulated encoder is
-  noise-free, its healthy FM4 is about 10, not the Gaussian 3 the absolute limits assume.
-* Baseline (relative) rules are suspended, and the baselines not fed, on the first average
-  after every (re)start (start transient) and on averages whose revolution periods spread more
-  than ``steady_speed_tolerance`` (a speed ramp makes the averaged velocity a sawtooth).
-* NB4 is reported but not judged by default: its ratio to the healthy baseline ranged
-  0.04-9.6 on healthy simulated data.
+mutually exclusive callback group: the node is safe in a multi-threaded executor too. The
+rules and their calibration: docs/diagnostics-node.md.
 """
 
-import fnmatch
 import math
 import sys
 import time
-from collections import deque
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -51,15 +30,18 @@ from rclpy.qos_overriding_options import QoSOverridingOptions
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from gearbox_diagnostics.condition import thresholds as th
-from gearbox_diagnostics.pipeline.assembler import ChunkAssembler, encoder_channel
-from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS, Analyzer, GearSpec
-from gearbox_diagnostics.dsp.indicators import INDICATORS, TrendBaseline
-from gearbox_diagnostics.dsp.tsa import SignalError
+from gearbox_diagnostics.condition.staleness import StaleLimits
+from gearbox_diagnostics.dsp.indicators import INDICATORS
+from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS
+from gearbox_diagnostics.pipeline.inputs import InputLog
+from gearbox_diagnostics.pipeline.monitor import (gear_status, monitor_from_parameters,
+                                                  rules_from_parameters)
+from gearbox_diagnostics.pipeline.reader import PART_TOPICS, MessageReader
+from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import messages
+from gearbox_sim.interfaces.messages import MessageError
 from gearbox_sim.ros import lifecycle
 from gearbox_sim.ros import node_params
-from gearbox_sim.errors import ConfigError, GearboxError
-from gearbox_sim.interfaces.messages import MessageError
 
 DESCRIPTION = (
     "Diagnostics node: time-synchronous averaging per shaft and gear-crack indicators "
@@ -218,79 +200,6 @@ def channel_specs(n_gears):
         f"(bearing accelerometers)", read_only=True) for i in range(1, n_gears + 1)]
 
 
-class _Throttle:
-    """At most one message per kind every ``period`` s; counts what it suppresses."""
-
-    def __init__(self, period):
-        self.period = float(period)
-        self._last = {}
-        self._suppressed = {}
-
-    def __call__(self, kind, now):
-        """Return None to stay silent, else the number of messages suppressed before."""
-        last = self._last.get(kind)
-        if last is not None and now - last < self.period:
-            self._suppressed[kind] = self._suppressed.get(kind, 0) + 1
-            return None
-        self._last[kind] = now
-        return self._suppressed.pop(kind, 0)
-
-
-class _GearState:
-    """What the node knows of one gear: the latest average per channel and its verdict."""
-
-    def __init__(self, spec, channels):
-        self.spec = spec
-        self.channels = channels
-        self.latest = {}           # channel -> (GearResult, Verdict)
-        self.level = th.OK
-        self.message = "no average yet"
-        self.tooth = 0
-        self.confidence = 0.0
-        self.severity = 0.0        # worst exceedance: value (or ratio) / its limit
-        self.abnormal_since = None  # (t_first, t_last_sample) of the first abnormal average
-        self.averages = 0
-        self.completed_by = None
-
-    def update(self, items, completed_by):
-        self.averages += 1
-        self.completed_by = completed_by
-        for res, verdict in items:
-            self.latest[res.channel] = (res, verdict)
-        current = [self.latest[c] for c in self.channels if c in self.latest]
-        level = th.worst(v.level for _, v in current)
-        bad = [(r, v) for r, v in current if v.level == level and level > th.OK]
-        if bad:
-            votes = {}
-            for r, v in bad:
-                if r.suspected_tooth:
-                    votes[r.suspected_tooth] = votes.get(r.suspected_tooth, 0.0) + r.confidence
-            if votes:
-                self.tooth = max(votes, key=votes.get)
-                self.confidence = votes[self.tooth] / len(bad)
-            else:
-                self.tooth, self.confidence = 0, 0.0
-            r, v = max(bad, key=lambda rv: rv[1].exceeded[0][1] / rv[1].exceeded[0][2])
-            self.severity = v.exceeded[0][1] / v.exceeded[0][2]
-            self.message = (f"{r.channel}: {v.message}; suspected tooth {self.tooth or '-'} "
-                            f"(confidence {self.confidence:.2f}, {len(bad)} of "
-                            f"{len(current)} channels)")
-            if self.abnormal_since is None:
-                self.abnormal_since = (r.t_first, r.t_last_sample)
-        else:
-            self.tooth, self.confidence, self.severity = 0, 0.0, 0.0
-            learning = any(v.learning for _, v in current)
-            self.message = current[0][1].message if learning else "indicators within limits"
-            self.message += f" ({len(current)} channels, {self.averages} averages)"
-            self.abnormal_since = None
-        self.level = level
-
-    def reset(self):
-        self.latest.clear()
-        self.abnormal_since = None
-        self.averages = 0
-
-
 class DiagnosticsNode(Node):
     """Live synchronous averaging and gear condition indicators (see the module doc).
 
@@ -324,26 +233,19 @@ class DiagnosticsNode(Node):
                               history=HistoryPolicy.KEEP_ALL, depth=1)
         qos_opts = QoSOverridingOptions.with_default_policies()
         self._subs = [
-            self.create_subscription(AccelerometerChunk, messages.ACCEL_TOPIC,
-                                     lambda m: self._on_chunk("accel", m), reliable,
+            self.create_subscription(cls, PART_TOPICS[part],
+                                     lambda m, part=part: self._on_chunk(part, m), reliable,
                                      callback_group=self._group,
-                                     qos_overriding_options=qos_opts),
-            self.create_subscription(EncoderChunk, messages.ENCODER_TOPIC,
-                                     lambda m: self._on_chunk("encoder", m), reliable,
-                                     callback_group=self._group,
-                                     qos_overriding_options=qos_opts),
-            self.create_subscription(TachometerPulses, messages.TACH_TOPIC,
-                                     lambda m: self._on_chunk("tach", m), reliable,
-                                     callback_group=self._group,
-                                     qos_overriding_options=qos_opts)]
+                                     qos_overriding_options=qos_opts)
+            for part, cls in (("accel", AccelerometerChunk), ("encoder", EncoderChunk),
+                              ("tach", TachometerPulses))]
         out_qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                              history=HistoryPolicy.KEEP_LAST, depth=100)
         self._condition_pub = self.create_publisher(
             GearCondition, messages.CONDITION_TOPIC, out_qos,
             qos_overriding_options=qos_opts)
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self._tsa_pubs = {s: self.create_publisher(Float64MultiArray, f"/gearbox/tsa/{s}",
-                                                   2)
+        self._tsa_pubs = {s: self.create_publisher(Float64MultiArray, f"/gearbox/tsa/{s}", 2)
                           for s in self._analyzer.shafts}
         self.add_on_set_parameters_callback(self._on_set)
         self._timer = self.create_timer(0.05, self._tick, callback_group=self._group)
@@ -351,7 +253,7 @@ class DiagnosticsNode(Node):
         self.get_logger().info(
             f"averaging {p['n_average']} revolutions ({p['mode']}) for "
             f"{', '.join(g.name for g in self._analyzer.gears)}; needs "
-            f"{', '.join(sorted(self._topics[k] for k in self._parts))}")
+            f"{', '.join(sorted(PART_TOPICS[k] for k in self._reader.parts))}")
 
     # -------------------------------------------------------------- parameters
     def _declare(self):
@@ -361,448 +263,164 @@ class DiagnosticsNode(Node):
         values.update(node_params.declare(self, channel_specs(n)))
         return values
 
-    def _rules_from(self, p):
-        rules = []
-        for ind in INDICATORS:
-            rules.append(th.Rule(ind, str(p[f"thresholds.{ind}.kind"]),
-                                 float(p[f"thresholds.{ind}.warn"]),
-                                 float(p[f"thresholds.{ind}.error"])))
-        return rules
-
     def _build(self, p):
-        teeth, shafts, meshes, offsets = (
-            list(p["gears.teeth"]), list(p["gears.shafts"]), list(p["gears.meshes"]),
-            [float(v) for v in p["gears.tooth_offsets"]])
-        if not (len(teeth) == len(shafts) == len(meshes) == len(offsets)) or not teeth:
-            raise ConfigError(f"gears.teeth ({len(teeth)}), gears.shafts "
-                              f"({len(shafts)}), gears.meshes ({len(meshes)}) and "
-                              f"gears.tooth_offsets ({len(offsets)}) must have the same "
-                              f"non-zero length")
-        known_shafts = ("input", "intermediate", "output")
-        for s in shafts:
-            if s not in known_shafts:
-                raise ConfigError(f"gears.shafts: unknown shaft {s!r} (one of "
-                                  f"{', '.join(known_shafts)})")
-        if p["mode"] not in ("block", "sliding"):
-            raise ConfigError(f"mode must be 'block' or 'sliding', got {p['mode']!r}")
-        accel_names = {f"b{b}_{a}" for b in range(1, 7) for a in "xy"}
-        vel_names = {f"{s}_velocity" for s in known_shafts}
-        gears, channels = [], {}
-        for i, (z, s, m, off) in enumerate(zip(teeth, shafts, meshes, offsets)):
-            try:
-                gears.append(GearSpec(i + 1, s, int(z), int(m), off))
-            except SignalError as exc:
-                raise ConfigError(f"gears: {exc}") from None
-            chans = list(p[f"channels.gear{i + 1}"])
-            bad = [c for c in chans if c not in accel_names | vel_names]
-            if bad or not chans:
-                raise ConfigError(f"channels.gear{i + 1}: unknown channel(s) {bad} "
-                                  f"(use <shaft>_velocity or b1_x .. b6_y)")
-            channels[i + 1] = tuple(chans)
-        used = {c for cs in channels.values() for c in cs}
-        self._parts = {"tach"}
-        if used & accel_names:
-            self._parts.add("accel")
-        if used & vel_names:
-            self._parts.add("encoder")
-        self._topics = {"accel": messages.ACCEL_TOPIC, "encoder": messages.ENCODER_TOPIC,
-                        "tach": messages.TACH_TOPIC}
-        hop = int(p["hop"]) or None
-        if hop is not None and hop > p["n_average"]:
-            raise ConfigError(f"hop ({hop}) must be <= n_average ({p['n_average']})")
         self._p = dict(p)
-        self._analyzer = Analyzer(
-            gears=gears, channels=channels, n_average=int(p["n_average"]), mode=p["mode"],
-            hop=hop, baseline_records=int(p["baseline.averages"]),
-            tooth_offset=float(p["tooth_offset"]),
-            period_tolerance=float(p["period_tolerance"]), causal=bool(p["causal"]))
-        # the start transient is left out by the node (after every restart too), not here
-        self._rules = th.ConditionRules(self._rules_from(p), int(p["baseline.averages"]))
-        self._absolute = {c: any(fnmatch.fnmatchcase(c, pat) for pat in p["absolute_channels"])
-                          for cs in channels.values() for c in cs}
+        self._monitor, parts = monitor_from_parameters(p)
+        self._analyzer, self._rules = self._monitor.analyzer, self._monitor.rules
         self._baseline_saved = False
         if p["baseline.file"]:
             self._load_baseline(p["baseline.file"])
-        self._assembler = ChunkAssembler(self._parts, p["reorder.chunks"],
-                                         p["reorder.timeout"])
-        self._throttle = _Throttle(p["warn_throttle"])
-        self._gears = {g.gear: _GearState(g, channels[g.gear]) for g in gears}
-        self._rejected = {t: 0 for t in self._topics.values()}
-        self._problems = deque(maxlen=20)    # (monotonic time, text)
-        self._arrival = {}                   # part -> monotonic time of last message
-        self._started = time.monotonic()
+        self._reader = MessageReader(parts, p["reorder.chunks"], p["reorder.timeout"])
+        self._inputs = InputLog(PART_TOPICS, parts, p["warn_throttle"], time.monotonic())
         self._run_start_ns = 0
-        self._stream_start = None            # data time of the first sample fed, s
-        self._latest_sample = None           # data time after the last sample fed, s
-        self._waveforms = {}                 # shaft -> (channels, rows, t)
-        self._waveform_sent = {}
         self._last_diag = -math.inf
-        self._fed = 0
-        self._restart_pending = False
         self._arrived = time.monotonic()
-        self._latencies = deque(maxlen=100)     # result latencies, s
-        self._pulses = {sh: deque(maxlen=2 * int(p["n_average"]) + 8)
-                        for sh in self._analyzer.shafts}
 
     def _load_baseline(self, path):
-        loaded, n_avg = th.load_baseline_file(path, int(self._p["baseline.averages"]))
+        n_avg, count = self._monitor.load_baseline_file(path)
         if n_avg != int(self._p["n_average"]):
             self.get_logger().warning(
                 f"baseline file {path} was learned with n_average {n_avg}, this node "
                 f"averages {self._p['n_average']}: trend ratios are biased")
-        for g in self._analyzer.gears:
-            for c in self._analyzer.channels[g.gear]:
-                key = f"{g.name}/{c}"
-                if key not in loaded:
-                    raise ConfigError(f"baseline.file {path!r} has no baseline for {key} "
-                                      f"(has {', '.join(sorted(loaded)) or 'none'})")
-                tv = loaded[key].trend_variances
-                if "na4" in tv and "nb4" in tv:
-                    self._analyzer.set_baselines(g.gear, c, TrendBaseline(variance=tv["na4"]),
-                                                 TrendBaseline(variance=tv["nb4"]))
-        self._rules.baselines.update(loaded)
         self._baseline_saved = True
-        self.get_logger().info(f"loaded baselines of {len(loaded)} gear channels from "
-                               f"{path}")
+        self.get_logger().info(f"loaded baselines of {count} gear channels from {path}")
 
     def _maybe_save_baseline(self):
         path = self._p["baseline.save_file"]
         if not path or self._baseline_saved:
             return
-        keys = [f"{g.name}/{c}" for g in self._analyzer.gears
-                for c in self._analyzer.channels[g.gear]]
-        bases = self._rules.baselines
-        if not all(k in bases and bases[k].frozen for k in keys):
-            return
-        variances = {}
-        for g in self._analyzer.gears:
-            for c in self._analyzer.channels[g.gear]:
-                na4, nb4 = self._analyzer.baselines(g.gear, c)
-                variances[f"{g.name}/{c}"] = {"na4": na4.mean_variance,
-                                              "nb4": nb4.mean_variance}
-        self._baseline_saved = True
         try:
-            th.save_baseline_file(path, {k: bases[k] for k in keys},
-                                  int(self._p["n_average"]), variances)
+            if not self._monitor.save_baseline_file(path, int(self._p["n_average"])):
+                return                                  # still learning
         except ConfigError as exc:
             self._problem("baseline", str(exc))
-            return
-        self.get_logger().info(f"baselines learned; written to {path}")
+        else:
+            self.get_logger().info(f"baselines learned; written to {path}")
+        self._baseline_saved = True
 
     def _on_set(self, params):
         p = dict(self._p)
         for prm in params:
             p[prm.name] = prm.value
         try:
-            rules = self._rules_from(p)
+            rules = rules_from_parameters(p)
         except ConfigError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         for r in rules:
             self._rules.set_rule(r)
         self._p = p
-        self._assembler.reorder_chunks = int(p["reorder.chunks"])
-        self._assembler.reorder_timeout = float(p["reorder.timeout"])
-        self._throttle.period = float(p["warn_throttle"])
+        self._monitor.steady_speed_tolerance = float(p["steady_speed_tolerance"])
+        self._reader.assembler.reorder_chunks = int(p["reorder.chunks"])
+        self._reader.assembler.reorder_timeout = float(p["reorder.timeout"])
+        self._inputs.throttle.period = float(p["warn_throttle"])
         return SetParametersResult(successful=True)
 
     # -------------------------------------------------------------- input
     def _problem(self, kind, text, topic=None):
-        now = time.monotonic()
-        if topic is not None:
-            self._rejected[topic] = self._rejected.get(topic, 0) + 1
-        self._problems.append((now, text))
-        suppressed = self._throttle(kind, now)
-        if suppressed is not None:
-            more = f" ({suppressed} similar since the last warning)" if suppressed else ""
-            self.get_logger().warning(text + more)
+        warning = self._inputs.problem(kind, text, time.monotonic(), topic)
+        if warning is not None:
+            self.get_logger().warning(warning)
 
     def _on_chunk(self, part, msg):
         try:
             self._take(part, msg)
         except Exception as exc:   # noqa: BLE001 - one bad message must not stop the node
             import traceback
-            self._problem("internal", f"internal error on a {self._topics[part]} message "
+            self._problem("internal", f"internal error on a {PART_TOPICS[part]} message "
                                       f"(message dropped): {exc!r}")
             self.get_logger().error(traceback.format_exc(), throttle_duration_sec=60.0)
 
     def _take(self, part, msg):
         now = self._arrived = time.monotonic()
-        topic = self._topics[part]
-        self._arrival[part] = now
-        if part not in self._parts:
+        self._inputs.arrived(part, now)
+        if part not in self._reader.parts:
             return
         try:
-            if part == "tach":
-                payload = messages.tach_pulses(msg, topic)
-                if not (math.isfinite(msg.sample_rate) and msg.sample_rate > 0):
-                    raise MessageError(f"{topic}: sample_rate {msg.sample_rate} is not a "
-                                       f"positive number")
-                t0 = msg.first_sample_index / msg.sample_rate
-                t1 = (msg.first_sample_index + msg.sample_count) / msg.sample_rate
-                for s, pt in payload.items():
-                    out = pt[(pt < t0 - 1e-9) | (pt >= t1 + 1e-9)]
-                    if out.size:
-                        raise MessageError(
-                            f"{topic}: pulse of shaft {s} at {out[0]:.6f} s outside the "
-                            f"covered interval [{t0:.6f}, {t1:.6f}) s")
-            else:
-                data = messages.check_chunk_message(msg, topic)
-                if part == "accel":
-                    payload = dict(zip(msg.channel_names, data))
-                else:
-                    payload = {encoder_channel(n): row for n, row in
-                               zip(msg.channel_names, data) if encoder_channel(n)}
-            run_id = (messages.stamp_ns(msg.header)
-                      - messages.sample_time_ns(msg.first_sample_index, msg.sample_rate))
-            released = self._assembler.add(part, msg.first_sample_index, msg.sample_count,
-                                           float(msg.sample_rate), payload, now, run_id)
+            chunks = self._reader.add(part, msg, now)
         except MessageError as exc:
-            self._problem(f"{part}-bad", f"rejected a message: {exc}", topic)
+            self._problem(f"{part}-bad", f"rejected a message: {exc}", PART_TOPICS[part])
             return
-        self._run_start_ns = self._assembler.run_id or 0
-        self._process(released)
+        self._run_start_ns = self._reader.run_id or 0
+        self._process(chunks)
 
-    def _process(self, released):
-        for chunk in released:
-            if chunk.get("restart"):
-                self._on_restart()
-                self._restart_pending = True
+    def _process(self, chunks):
+        for chunk in chunks:
+            if chunk is None:
+                self.get_logger().warning(
+                    "the sample index went back: the source restarted; averaging starts "
+                    "again (baselines kept)")
+                self._inputs.note("source restarted (sample index went back)", time.monotonic())
+                self._monitor.source_restarted()
                 continue
-            if self._restart_pending and chunk["first"] != 0:
-                # a restart seen by the assembler only (same run stamp, the stream resumed
-                # after sample 0): the averagers would take the chunk for a late one
-                # (NOTE: private call, StreamingTSA has no public restart yet)
-                for a in self._analyzer.averagers.values():
-                    if a.last_sample_time is not None:
-                        a._restart()
-            self._restart_pending = False
-            self._feed(chunk)
-
-    def _on_restart(self):
-        self.get_logger().warning(
-            "the sample index went back: the source restarted; averaging starts again "
-            "(baselines kept)")
-        self._problems.append((time.monotonic(), "source restarted (sample index went back)"))
-        for g in self._gears.values():
-            g.reset()
-        for pulses in self._pulses.values():
-            pulses.clear()   # the old run's pulse times would fake a speed change
-        self._stream_start = None
-
-    def _feed(self, chunk):
-        channels, pulses = {}, None
-        for part, payload in chunk["parts"].items():
-            if part == "tach":
-                pulses = payload
-            else:
-                channels.update(payload)
-        first, fs = chunk["first"], chunk["rate"]
-        before = {s: a.counters.gaps for s, a in self._analyzer.averagers.items()}
-        try:
-            results = self._analyzer.feed_arrays(first, fs, channels, pulses)
-        except GearboxError as exc:
-            self._problem("chunk-bad", f"rejected the chunk at sample {first}: {exc}")
-            return
-        self._fed += 1
-        for shaft, times in pulses.items():
-            if shaft in self._pulses:
-                self._pulses[shaft].extend(times.tolist())
-        if self._stream_start is None:
-            self._stream_start = first / fs
-        self._latest_sample = (first + chunk["count"]) / fs
-        for s, a in self._analyzer.averagers.items():
-            if a.counters.gaps > before[s]:
-                c = a.counters
-                self._problem("gap", f"gap in the sample indices before sample {first} "
-                                     f"(shaft {s}: {c.gaps} gaps, {c.missing_samples} "
-                                     f"samples missing, {c.dropped['gap']} revolutions "
-                                     f"dropped so far)")
-                break
-        if results:
-            self._handle(results, first)
-
-    def _speed_spread(self, r):
-        """Relative spread of the revolution periods of a result's average."""
-        p = np.asarray(self._pulses.get(r.gear.shaft, ()))
-        p = p[(p >= r.t_first - 1e-9) & (p <= r.t_last + 1e-9)]
-        if p.size < 3:
-            return 0.0
-        d = np.diff(p)
-        return float((d.max() - d.min()) / d.mean())
+            try:
+                report = self._monitor.feed(chunk)
+            except GearboxError as exc:
+                self._problem("chunk-bad", f"rejected the chunk at sample "
+                                           f"{chunk.first_sample_index}: {exc}")
+                continue
+            if report.gap is not None:
+                self._problem("gap", report.gap)
+            if report.records:
+                self._publish_results(report)
 
     # -------------------------------------------------------------- output
-    def _handle(self, results, completed_by):
-        by_gear = {}
-        for r in results:
-            key = f"{r.gear.name}/{r.channel}"
-            spread = self._speed_spread(r)
-            steady = spread <= self._p["steady_speed_tolerance"]
-            # the first averages after the (re)start hold the start transient
-            transient = self._gears[r.gear.gear].averages < self._p["baseline.skip_averages"]
-            v = self._rules.evaluate(key, r.indicators, self._absolute[r.channel],
-                                     steady and not transient)
-            if not steady:
-                v.message += (f" (speed changing: periods spread {100 * spread:.1f} %, "
-                              f"baseline rules suspended)")
-            elif transient:
-                v.message += " (start transient: baseline rules suspended)"
-            base = self._rules.baselines[key]
-            if transient and base.count == 0:
-                # leave the start transient out of the NA4 / NB4 denominators too
-                k = int(self._p["baseline.averages"])
-                self._analyzer.set_baselines(r.gear.gear, r.channel, TrendBaseline(k),
-                                             TrendBaseline(k))
-            by_gear.setdefault(r.gear.gear, []).append((r, v))
-            self._condition_pub.publish(self._condition(r, v))
-            rows = self._waveforms.setdefault(r.gear.shaft, {})
-            rows[r.channel] = r.tsa
-        for g, items in by_gear.items():
-            state = self._gears[g]
-            prev = state.level
-            state.update(items, completed_by)
-            if state.level != prev and state.level > th.OK:
-                since = state.abnormal_since
-                self.get_logger().warning(
-                    f"{state.spec.name}: {th.LEVEL_NAMES[state.level]} from the average "
-                    f"of {since[0]:.3f}-{since[1]:.3f} s: {state.message}")
-            elif state.level != prev and prev in (th.WARN, th.ERROR):
-                self.get_logger().info(f"{state.spec.name}: back to OK")
+    def _publish_results(self, report):
+        for rec in report.records:
+            self._condition_pub.publish(self._condition(rec))
+        for change in report.changes:
+            if change.state.level > th.OK:
+                self.get_logger().warning(change.text)
+            elif change.previous in (th.WARN, th.ERROR):
+                self.get_logger().info(change.text)
         # time from the arrival of the message that completed the chunk to the results out
-        self._latencies.append(time.monotonic() - self._arrived)
+        self._inputs.latencies.append(time.monotonic() - self._arrived)
         self._maybe_save_baseline()
         self._publish_diagnostics(time.monotonic())
 
-    def _condition(self, r, v):
-        m = self._GearCondition()
+    def _condition(self, rec):
+        r, m = rec.result, self._GearCondition()
         ns = self._run_start_ns + int(round(r.t_last_sample * 1e9))
         m.header.stamp.sec, m.header.stamp.nanosec = ns // 10**9, ns % 10**9
         m.header.frame_id = "gearbox"
         m.gear, m.shaft, m.teeth, m.channel = (r.gear.name, r.gear.shaft, r.gear.teeth,
                                                r.channel)
-        names = [k for k in INDICATORS if r.indicators.get(k) is not None]
-        m.indicator_names = names
-        m.indicator_values = [float(r.indicators[k]) for k in names]
+        m.indicator_names = [k for k, _ in rec.indicators]
+        m.indicator_values = [v for _, v in rec.indicators]
         m.revolutions_averaged = int(r.revolutions)
         m.revolutions_dropped = int(r.dropped_total)
-        if v.level > th.OK and r.suspected_tooth:
-            m.suspected_tooth = int(r.suspected_tooth)
-            m.suspected_tooth_confidence = float(r.confidence)
-        m.status = int(v.level)
-        m.message = v.message
+        m.suspected_tooth, m.suspected_tooth_confidence = rec.suspected_tooth, rec.confidence
+        m.status = int(rec.verdict.level)
+        m.message = rec.verdict.message
         return m
-
-    def _stale_reason(self, state, now):
-        timeout = self._p["input_timeout"]
-        if not self._arrival:
-            return (f"no sensor data yet on "
-                    f"{', '.join(sorted(self._topics[k] for k in self._parts))}")
-        silent = {k: now - self._arrival.get(k, self._started) for k in self._parts}
-        if all(dt > timeout for dt in silent.values()):
-            return f"no sensor data for {min(silent.values()):.1f} s"
-        for k in sorted(self._parts, key=lambda k: k != "tach"):
-            if silent[k] > timeout:
-                what = ("no tachometer messages" if k == "tach" else "no messages")
-                return (f"{what} on {self._topics[k]} for {silent[k]:.1f} s while other "
-                        f"sensor chunks arrive: nothing can be averaged")
-        a = self._analyzer.averagers[state.spec.shaft]
-        if self._latest_sample is None or self._stream_start is None:
-            return "waiting for complete chunks"
-        last_pulse = a.last_pulse_time
-        ref = self._stream_start if last_pulse is None else max(last_pulse,
-                                                                self._stream_start)
-        if self._latest_sample - ref > self._p["pulse_timeout"]:
-            return (f"no tachometer pulse of shaft {state.spec.shaft} for "
-                    f"{self._latest_sample - ref:.1f} s of data")
-        if not state.latest:
-            return (f"waiting for the first average ({a.pending} of "
-                    f"{a.n_average} revolutions)")
-        res = next(iter(state.latest.values()))[0]
-        per = (a.hop if a.mode == "sliding" else a.n_average) / max(res.shaft_speed, 1e-9)
-        age = self._latest_sample - res.t_last
-        if age > self._p["stale_averages"] * per:
-            return (f"no new average for {age:.1f} s of data (expected every {per:.1f} s; "
-                    f"{a.counters.dropped_total} revolutions dropped)")
-        return None
 
     def _publish_diagnostics(self, now):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         hw = str(self._p["hardware_id"])
-        for g, state in self._gears.items():
-            st = DiagnosticStatus(name=f"{self.get_name()}: {state.spec.name} "
-                                       f"({state.spec.teeth} teeth, {state.spec.shaft} "
-                                       f"shaft)", hardware_id=hw)
-            reason = self._stale_reason(state, now)
-            if reason is not None:
-                st.level = bytes([th.STALE])
-                st.message = reason
-            else:
-                st.level = bytes([state.level])
-                st.message = state.message
-            kv = [("gear", state.spec.name), ("level", th.LEVEL_NAMES[state.level]),
-                  ("averages", state.averages), ("suspected_tooth", state.tooth),
-                  ("suspected_tooth_confidence", f"{state.confidence:.3f}"),
-                  ("severity", f"{state.severity:.4g}")]
-            if state.abnormal_since is not None:
-                kv += [("abnormal_since_s", f"{state.abnormal_since[0]:.4f}"),
-                       ("abnormal_detected_at_s", f"{state.abnormal_since[1]:.4f}")]
-            if state.completed_by is not None:
-                kv.append(("completed_by_chunk", state.completed_by))
-            for c in state.channels:
-                if c not in state.latest:
-                    continue
-                r, v = state.latest[c]
-                kv += [(f"{c}.level", th.LEVEL_NAMES[v.level]),
-                       (f"{c}.tooth_estimate", r.suspected_tooth or 0),
-                       (f"{c}.tooth_confidence", f"{r.confidence:.3f}")]
-                kv += [(f"{c}.{k}", "undefined" if r.indicators.get(k) is None
-                        else f"{r.indicators[k]:.6g}") for k in INDICATORS]
-            if state.latest:
-                r = next(iter(state.latest.values()))[0]
-                kv += [("revolutions_averaged", r.revolutions),
-                       ("revolutions_dropped", r.dropped_total),
-                       ("shaft_speed_hz", f"{r.shaft_speed:.4f}"),
-                       ("t_first_s", f"{r.t_first:.4f}"),
-                       ("t_last_sample_s", f"{r.t_last_sample:.4f}")]
-            st.values = [KeyValue(key=k, value=str(v)) for k, v in kv]
-            arr.status.append(st)
-        arr.status.append(self._input_status(now, hw))
+        limits = StaleLimits(self._p["input_timeout"], self._p["pulse_timeout"],
+                             self._p["stale_averages"])
+        inputs_stale = self._inputs.stale_reason(now, limits.input_timeout)
+        for state in self._monitor.gears.values():
+            g = state.gear
+            level, message, kv = gear_status(
+                state, inputs_stale or self._monitor.stale_reason(state, limits))
+            arr.status.append(self._status(f"{g.name} ({g.teeth} teeth, {g.shaft} shaft)",
+                                           hw, level, message, kv))
+        level, message, kv = self._inputs.status(now, self._monitor.chunks,
+                                                 self._reader.assembler.counters,
+                                                 self._analyzer.counters)
+        arr.status.append(self._status("input streams", hw, level, message, kv))
         self._diag_pub.publish(arr)
         self._last_diag = now
 
-    def _input_status(self, now, hw):
-        st = DiagnosticStatus(name=f"{self.get_name()}: input streams", hardware_id=hw)
-        recent = [text for t, text in self._problems if now - t < 10.0]
-        st.level = bytes([th.WARN if recent else th.OK])
-        st.message = (f"{len(recent)} problem(s) in the last 10 s, latest: {recent[-1]}"
-                      if recent else
-                      f"{self._fed} chunks processed, no problem in the last 10 s")
-        kv = [(f"problem {i + 1}", text) for i, text in enumerate(reversed(recent[-5:]))]
-        kv += [(f"rejected {t}", n) for t, n in self._rejected.items()]
-        kv += [(f"chunks {k}", v) for k, v in self._assembler.counters.items()]
-        kv.append(("chunks processed", self._fed))
-        if self._latencies:
-            q = np.percentile(np.asarray(self._latencies), [50, 90, 100]) * 1e3
-            kv += [("result latency p50 ms", f"{q[0]:.1f}"),
-                   ("result latency p90 ms", f"{q[1]:.1f}"),
-                   ("result latency max ms", f"{q[2]:.1f}"),
-                   ("result latency window", len(self._latencies))]
-        for s, c in self._analyzer.counters.items():
-            kv += [(f"{s}.gaps", c["gaps"]), (f"{s}.missing_samples", c["missing_samples"]),
-                   (f"{s}.restarts", c["restarts"]), (f"{s}.rejected", c["rejected"]),
-                   (f"{s}.revolutions", c["revolutions"])]
-            kv += [(f"{s}.dropped_{k}", v) for k, v in c["dropped"].items()]
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in kv]
-        return st
+    def _status(self, what, hw, level, message, kv):
+        return DiagnosticStatus(name=f"{self.get_name()}: {what}", hardware_id=hw,
+                                level=bytes([level]), message=message,
+                                values=[KeyValue(key=k, value=str(v)) for k, v in kv])
 
     def _publish_waveforms(self, now):
-        for shaft, rows in self._waveforms.items():
-            if not rows:
-                continue
-            if now - self._waveform_sent.get(shaft, -math.inf) < self._p["waveform_period"]:
-                continue
-            names = list(rows)
-            data = np.vstack([rows[c] for c in names])
+        for shaft, (names, data) in self._monitor.waveforms.due(
+                now, self._p["waveform_period"]).items():
             m = Float64MultiArray()
             m.layout.dim = [
                 MultiArrayDimension(label="channels=" + ",".join(names), size=len(names),
@@ -811,12 +429,10 @@ class DiagnosticsNode(Node):
                                     stride=data.shape[1])]
             m.data = data.ravel()
             self._tsa_pubs[shaft].publish(m)
-            self._waveform_sent[shaft] = now
-            self._waveforms[shaft] = {}
 
     def _tick(self):
         now = time.monotonic()
-        self._process(self._assembler.poll(now))
+        self._process(self._reader.poll(now))
         self._publish_waveforms(now)
         if now - self._last_diag >= self._diag_period:
             self._publish_diagnostics(now)

@@ -1,6 +1,9 @@
-"""From a stream of sensor chunks to indicator results per gear.
+"""From a stream of sensor messages to condition records per gear.
 
-The analyzer and the chunk reassembly, shared by the node and the offline commands.
+The message reader and chunk reassembly (``reader``, ``assembler``), the analyzer (``analysis``)
+and the node's rules around it (``monitor``, ``inputs``), shared by the node and the offline
+commands.
 
-Pure; may import dsp, condition and the simulator's pure layers (model, interfaces, bag).
+Pure; may import dsp, condition and the simulator's pure layers (model, config, sensors,
+interfaces, bag).
 """

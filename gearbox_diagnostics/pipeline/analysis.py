@@ -8,14 +8,16 @@ it computes the indicators of each gear on the shaft for each of its channels
 per gear and channel.
 
 Gears and channels are parameters: :class:`GearSpec` describes a gear (number, shaft, teeth,
-mesh); the defaults :data:`DEFAULT_GEARS` are the seed paper's gearbox (input shaft: gear 1,
-23 teeth, mesh 1; intermediate shaft: gear 2, 45 teeth, mesh 1, and gear 3, 25 teeth, mesh 2;
-output shaft: gear 4, 47 teeth, mesh 2), with the tooth-attribution offsets of
-:data:`DEFAULT_GEARS`. Channel names are ``"<shaft>_velocity"`` for the
-encoder's angular velocity rows and the accelerometer names ``"b1_x" .. "b6_y"``; the default
+mesh); the defaults :data:`DEFAULT_GEARS` are the simulated gearbox's, read from its default
+configuration (:func:`gearbox_sim.config.load_config`): gear 1 on the input shaft and gear 2 on
+the intermediate shaft in mesh 1, gear 3 on the intermediate shaft and gear 4 on the output
+shaft in mesh 2 (:data:`GEAR_SHAFTS`), their tooth counts, and tooth-attribution offsets from
+the meshes' contact ratios (:mod:`gearbox_sim.model.geometry`). Channel names are
+``"<shaft>_velocity"`` for the encoder's angular velocity rows (:func:`velocity_channel`) and
+the accelerometer names of :data:`gearbox_sim.sensors.chunk.ACCEL_CHANNELS`; the default
 channels of a gear (:func:`default_channels`) are its shaft's angular velocity (as the paper
 averages the input pinion's velocity) and the x and y accelerations of the two bearings of its
-shaft (input b1, b2; intermediate b3, b4; output b5, b6).
+shaft (:data:`SHAFT_BEARINGS`).
 
 On a shaft with two gears the mesh harmonics of both are regular components, and each gear's
 FM0, sideband level, envelope and suspected tooth use its own mesh; the points per revolution
@@ -29,12 +31,28 @@ import numpy as np
 from gearbox_diagnostics.dsp.indicators import INDICATORS, TrendBaseline, gear_indicators
 from gearbox_diagnostics.dsp.streaming import StreamingTSA
 from gearbox_diagnostics.dsp.tsa import SignalError
+from gearbox_sim.config import load_config
+from gearbox_sim.model import dynamics, geometry
+from gearbox_sim.sensors.chunk import ACCEL_CHANNELS, SHAFTS
 
-#: shafts in the order of the chunks' per-shaft rows
-SHAFTS = ("input", "intermediate", "output")
+#: shaft carrying each of the gears 1..4 (the two-stage layout of gearbox_sim.model.dynamics)
+GEAR_SHAFTS = ("input", "intermediate", "intermediate", "output")
 
-#: bearings of each shaft (literature.md section 2: each shaft on its own two bearings)
-SHAFT_BEARINGS = {"input": (1, 2), "intermediate": (3, 4), "output": (5, 6)}
+#: mesh of each of the gears 1..4 (gearbox_sim.model.geometry.meshes_from_config order)
+GEAR_MESHES = (1, 1, 2, 2)
+
+#: bearings (1..6) of each shaft: those of the gears it carries (dynamics.BEARING_GEAR)
+SHAFT_BEARINGS = {s: tuple(b + 1 for b, g in enumerate(dynamics.BEARING_GEAR)
+                           if GEAR_SHAFTS[g] == s) for s in SHAFTS}
+
+
+def velocity_channel(shaft):
+    """Channel name of a shaft's encoder angular velocity: ``"<shaft>_velocity"``."""
+    return f"{shaft}_velocity"
+
+
+#: every channel name the analysis knows: shaft velocities (rad/s), accelerations (m/s^2)
+CHANNELS = tuple(velocity_channel(s) for s in SHAFTS) + ACCEL_CHANNELS
 
 
 @dataclass(frozen=True)
@@ -80,18 +98,27 @@ class GearSpec:
         return f"gear{self.gear}"
 
 
-#: contact ratios of the paper's meshes: standard module-6 involute gears, 20 deg, addendum
-#: 1 m, no profile shift (ISO 21771; the same as gearbox_sim.model.geometry gives for the defaults)
-CONTACT_RATIOS = {1: 1.664, 2: 1.678}
+def _default_gears():
+    """Return the gears of the default configuration, pinions offset by contact ratio - 1.
 
-#: the seed paper's gears. The driving pinions (gears 1 and 3) are loaded from root to tip:
-#: a root crack weakens the mesh most in the tooth's last pitch of contact (load near the tip,
-#: the mesh table's stiffness loss peaks at the end of contact), so their window is offset by
-#: ``contact_ratio - 1`` pitches; the driven wheels (2, 4) are loaded tip first: offset 0.
-DEFAULT_GEARS = (GearSpec(1, "input", 23, 1, CONTACT_RATIOS[1] - 1.0),
-                 GearSpec(2, "intermediate", 45, 1, 0.0),
-                 GearSpec(3, "intermediate", 25, 2, CONTACT_RATIOS[2] - 1.0),
-                 GearSpec(4, "output", 47, 2, 0.0))
+    The driving pinions (gears 1 and 3) are loaded from root to tip: a root crack weakens the
+    mesh most in the tooth's last pitch of contact (load near the tip, the mesh table's
+    stiffness loss peaks at the end of contact), so their window is offset by
+    ``contact_ratio - 1`` pitches; the driven wheels (2, 4) are loaded tip first: offset 0.
+    """
+    config = load_config()
+    meshes = geometry.meshes_from_config(config)
+    out = []
+    for i, (teeth, shaft, mesh) in enumerate(zip(config.gears.teeth, GEAR_SHAFTS,
+                                                 GEAR_MESHES)):
+        pinion = i % 2 == 0          # gears 1 and 3 drive their meshes
+        offset = meshes[mesh - 1].contact_ratio - 1.0 if pinion else 0.0
+        out.append(GearSpec(i + 1, shaft, int(teeth), mesh, offset))
+    return tuple(out)
+
+
+#: the simulated gearbox's gears (default configuration), see :func:`_default_gears`
+DEFAULT_GEARS = _default_gears()
 
 
 def default_channels(gears=DEFAULT_GEARS):
@@ -109,8 +136,9 @@ def default_channels(gears=DEFAULT_GEARS):
     """
     out = {}
     for g in gears:
-        acc = tuple(f"b{b}_{ax}" for b in SHAFT_BEARINGS.get(g.shaft, ()) for ax in "xy")
-        out[g.gear] = (f"{g.shaft}_velocity",) + acc
+        bearings = SHAFT_BEARINGS.get(g.shaft, ())
+        acc = tuple(c for c in ACCEL_CHANNELS if int(c[1:].partition("_")[0]) in bearings)
+        out[g.gear] = (velocity_channel(g.shaft),) + acc
     return out
 
 
@@ -146,7 +174,7 @@ def chunk_arrays(chunk):
     if len(tach) != len(shafts):
         raise SignalError(f"tach_times must hold {len(shafts)} arrays, got {len(tach)}")
     channels = {name: accel[i] for i, name in enumerate(names)}
-    channels.update({f"{s}_velocity": vel[i] for i, s in enumerate(shafts)})
+    channels.update({velocity_channel(s): vel[i] for i, s in enumerate(shafts)})
     return channels, {s: np.asarray(tach[i], dtype=float) for i, s in enumerate(shafts)}
 
 
@@ -311,6 +339,16 @@ class Analyzer:
     def counters(self):
         """Stream counters per shaft (dict of shaft to dict)."""
         return {s: a.counters.as_dict() for s, a in self.averagers.items()}
+
+    def restart(self):
+        """Restart the averaging of every shaft that has had data (:meth:`StreamingTSA.restart`).
+
+        For a source known to have restarted whose next chunk does not start at sample 0 (the
+        averagers would otherwise take it for a late chunk). Baselines are kept.
+        """
+        for a in self.averagers.values():
+            if a.last_sample_time is not None:
+                a.restart()
 
     def baselines(self, gear, channel):
         """Return the NA4 and NB4 baselines of one gear and channel.
@@ -481,5 +519,6 @@ class Analyzer:
         return out
 
 
-__all__ = ["Analyzer", "GearSpec", "GearResult", "DEFAULT_GEARS", "default_channels",
-           "chunk_arrays", "INDICATORS", "SHAFTS"]
+__all__ = ["Analyzer", "GearSpec", "GearResult", "DEFAULT_GEARS", "GEAR_SHAFTS", "GEAR_MESHES",
+           "SHAFT_BEARINGS", "CHANNELS", "default_channels", "velocity_channel", "chunk_arrays",
+           "INDICATORS"]

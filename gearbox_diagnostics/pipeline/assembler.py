@@ -1,4 +1,4 @@
-"""Reassembly of the diagnostics node's input chunks (pure Python, no rclpy).
+"""Reassembly of the diagnostics' input chunks from their messages (pure Python, no rclpy).
 
 The three sensor topics arrive as separate messages; :class:`ChunkAssembler` puts the parts of
 each chunk back together and releases complete chunks in sample order, holding a bounded
@@ -9,15 +9,6 @@ restart of the source.
 from collections import deque
 
 from gearbox_sim.interfaces.messages import MessageError
-
-
-def encoder_channel(name):
-    """Analyzer name of an encoder channel: ``input/angular_velocity`` -> ``input_velocity``.
-
-    Returns None for channels the analysis does not use (the angles).
-    """
-    shaft, _, what = name.partition("/")
-    return f"{shaft}_velocity" if what == "angular_velocity" else None
 
 
 class ChunkAssembler:
@@ -70,6 +61,11 @@ class ChunkAssembler:
         self._ready = {}     # first -> (entry, completion time)
         self._released = deque(maxlen=256)
         self._late_streak = 0
+
+    @property
+    def incomplete_held(self):
+        """Incomplete chunks held, waiting for their other parts (at most ``max_pending``)."""
+        return len(self._pending)
 
     def add(self, part, first, count, rate, payload, now, run_id=None):
         """Add one part; return what can now be processed, in order.
@@ -154,6 +150,21 @@ class ChunkAssembler:
         """Release the chunks whose wait for a missing earlier chunk is over."""
         return self._release(now)
 
+    def flush(self):
+        """End of the stream: release every complete chunk held, in order, without waiting.
+
+        The incomplete chunks still pending are dropped and counted as ``incomplete``.
+
+        Returns
+        -------
+        list of dict
+            Released chunks, as :meth:`add` returns them.
+        """
+        out = self._release(None, wait=False)
+        self.counters["incomplete"] += len(self._pending)
+        self._pending.clear()
+        return out
+
     def restart(self):
         """Forget everything pending (the source restarted at sample 0)."""
         self.counters["incomplete"] += len(self._pending) + len(self._ready)
@@ -164,12 +175,12 @@ class ChunkAssembler:
         self.next_index = None
         self._late_streak = 0
 
-    def _release(self, now):
+    def _release(self, now, wait=True):
         out = []
         while self._ready:
             first = min(self._ready)
             entry, t_done = self._ready[first]
-            if self.next_index is not None and first != self.next_index:
+            if wait and self.next_index is not None and first != self.next_index:
                 # a hole before this chunk: give the missing one a little time
                 if (len(self._ready) <= self.reorder_chunks
                         and now - t_done < self.reorder_timeout):

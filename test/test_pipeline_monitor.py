@@ -1,0 +1,228 @@
+"""From chunks to gear condition records without ROS (pipeline.monitor): the node's rules."""
+
+import os
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import yaml
+from numpy.testing import assert_array_equal
+
+from diagnostics_fakes import SyntheticGearbox
+from gearbox_diagnostics.condition import thresholds as th
+from gearbox_diagnostics.condition.staleness import StaleLimits
+from gearbox_diagnostics.pipeline.analysis import chunk_arrays
+from gearbox_diagnostics.pipeline.monitor import (ConditionMonitor, LatestWaveforms, LevelChange,
+                                                  gear_status, monitor_from_parameters,
+                                                  speed_spread)
+from gearbox_diagnostics.pipeline.reader import ChunkInput
+from gearbox_sim.config import flatten
+from gearbox_sim.errors import ConfigError
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LIMITS = StaleLimits(2.0, 2.0, 3.0)
+
+
+def parameters(**overrides):
+    """The node's defaults (config/diagnostics.yaml, flattened) with overrides."""
+    with open(os.path.join(ROOT, "config", "diagnostics.yaml")) as f:
+        p = flatten(yaml.safe_load(f)["diagnostics"]["ros__parameters"])
+    p.update(overrides)
+    return p
+
+
+def fast(**overrides):
+    """5-revolution averages, 2-average baselines: an input average every 0.25 s."""
+    return monitor_from_parameters(parameters(**{"n_average": 5, "baseline.averages": 2,
+                                                 **overrides}))[0]
+
+
+def chunk_input(c):
+    channels, pulses = chunk_arrays(c)
+    return ChunkInput(c.first_sample_index, c.sample_rate, c.n, channels, pulses)
+
+
+def run(monitor, gearbox, chunks):
+    """Feed ``chunks`` chunks of a synthetic gearbox; return the reports."""
+    return [monitor.feed(chunk_input(gearbox.advance())) for _ in range(chunks)]
+
+
+def records(reports, gear="gear1", channel=None):
+    return [r for rep in reports for r in rep.records if r.result.gear.name == gear
+            and (channel is None or r.result.channel == channel)]
+
+
+def test_speed_spread_is_max_minus_min_over_mean_period():
+    pulses = [0.0, 1.0, 2.1, 3.0, 4.0]
+    # periods 1.0, 1.1, 0.9 between 0 and 3 s: (1.1 - 0.9) / 1.0
+    assert speed_spread(pulses, 0.0, 3.0) == pytest.approx(0.2, rel=1e-12)
+    assert speed_spread(pulses, 0.0 + 1e-10, 3.0 - 1e-10) == pytest.approx(0.2, rel=1e-12)
+    assert speed_spread(pulses, 1.0, 2.1) == 0.0           # one period: no spread
+    assert speed_spread([], 0.0, 1.0) == 0.0
+
+
+def test_parameters_give_the_parts_a_chunk_needs():
+    m, parts = monitor_from_parameters(parameters())
+    assert parts == {"accel", "encoder", "tach"}
+    assert isinstance(m, ConditionMonitor) and sorted(m.gears) == [1, 2, 3, 4]
+    assert m.absolute == {"input_velocity": False, "b1_x": True, "b2_x": True,
+                          "intermediate_velocity": False, "b3_x": True, "b4_x": True,
+                          "output_velocity": False, "b5_x": True, "b6_x": True}
+    accel = {f"channels.gear{i}": ["b1_x"] for i in range(1, 5)}
+    assert monitor_from_parameters(parameters(**accel))[1] == {"accel", "tach"}
+    vel = {f"channels.gear{i}": ["input_velocity"] for i in range(1, 5)}
+    assert monitor_from_parameters(parameters(**vel))[1] == {"encoder", "tach"}
+
+
+@pytest.mark.parametrize("overrides, match", [
+    ({"mode": "rolling"}, "mode must be 'block' or 'sliding'"),
+    ({"gears.shafts": ["input", "intermediate", "intermediate", "rear"]},
+     "gears.shafts: unknown shaft 'rear'"),
+    ({"gears.meshes": [1, 1, 2]}, "same non-zero length"),
+    ({"gears.teeth": [23, 45, 2, 47]}, "gears: gear 3: teeth"),
+    ({"channels.gear2": ["b9_z"]}, r"channels.gear2: unknown channel\(s\) \['b9_z'\]"),
+    ({"hop": 60}, r"hop \(60\) must be <= n_average \(50\)"),
+    ({"thresholds.fm4.error": 1.0}, "thresholds.fm4.error"),
+])
+def test_bad_parameters_are_config_errors_naming_them(overrides, match):
+    with pytest.raises(ConfigError, match=match):
+        monitor_from_parameters(parameters(**overrides))
+
+
+def test_first_average_after_the_start_is_a_transient_left_out_of_the_baselines():
+    m = fast()
+    reports = run(m, SyntheticGearbox(seed=1), 30)
+    b1 = records(reports, channel="b1_x")
+    assert len(b1) >= 4
+    assert "start transient: baseline rules suspended" in b1[0].verdict.message
+    assert not any("start transient" in r.verdict.message for r in b1[1:])
+    # baseline.averages 2 after the skipped one: learned from the 2nd and 3rd average
+    assert "(learning baseline: 1/2 averages)" in b1[1].verdict.message
+    assert m.rules.baselines["gear1/b1_x"].count == 2
+    # the NA4 denominator restarted after the transient: it holds averages 2 and 3 only
+    assert m.analyzer.baselines(1, "b1_x")[0].records == 2
+    assert all(r.verdict.level == th.OK and r.suspected_tooth == 0 and r.confidence == 0.0
+               for rep in reports for r in rep.records)
+
+
+def test_changing_speed_suspends_the_baseline_rules():
+    def speed(t):
+        return 20.0 - 5.0 * np.clip((t - 1.0) / 1.0, 0.0, 1.0)
+    m = fast()
+    ramp = records(run(m, SyntheticGearbox(seed=2, speed=speed), 70), channel="b1_x")
+    # 5 revolutions inside the ramp: the speed falls about 9 %, the periods spread > 2 %
+    during = [r for r in ramp if 1.0 <= r.result.t_first and r.result.t_last <= 2.0]
+    assert len(during) >= 2 and all("speed changing: periods spread" in r.verdict.message
+                                    and "baseline rules suspended" in r.verdict.message
+                                    for r in during)
+    steady = [r for r in ramp if r.result.t_first >= 2.0]
+    assert steady and not any("speed changing" in r.verdict.message for r in steady)
+
+
+def test_crack_records_carry_the_tooth_and_the_gear_changes_level():
+    m = fast()
+    reports = run(m, SyntheticGearbox(seed=3, crack_tooth=11), 12)
+    flagged = [r for r in records(reports) if r.verdict.level > th.OK]
+    assert {r.result.channel for r in flagged} >= {"b1_x", "b2_x"}
+    assert all(r.suspected_tooth == 11 and 0 < r.confidence <= 1 for r in flagged)
+    assert all(name in dict(r.indicators) for r in flagged for name in ("fm4", "m6a"))
+    changes = [c for rep in reports for c in rep.changes if c.state.gear.gear == 1]
+    assert changes[0].previous == th.OK and changes[0].state.level == th.ERROR
+    since = m.gears[1].abnormal_since
+    assert changes[0].text.startswith(f"gear1: ERROR from the average of {since[0]:.3f}-"
+                                      f"{since[1]:.3f} s: ")
+    state = m.gears[1]
+    assert state.tooth == 11 and state.abnormal_since is not None
+    level, message, kv = gear_status(state)
+    values = dict(kv)
+    assert level == th.ERROR and "suspected tooth 11" in message
+    assert values["level"] == "ERROR" and values["suspected_tooth"] == 11
+    assert values["b1_x.level"] == "ERROR" and "b1_x.fm4" in values
+
+
+def test_gap_is_described_and_restart_starts_again():
+    m = fast()
+    g = SyntheticGearbox(seed=4)
+    run(m, g, 10)
+    g.advance(1500)                                        # 1.5 revolutions lost
+    report = m.feed(chunk_input(g.advance()))
+    # dropped: the revolution spanning the gap plus floor(1.5) inside it
+    assert report.gap == ("gap in the sample indices before sample 11500 (shaft input: 1 gaps, "
+                          "1500 samples missing, 2 revolutions dropped so far)")
+    assert m.chunks == 11
+    # the source restarts; its first chunk the monitor sees is not at sample 0
+    m.source_restarted()
+    assert all(s.averages == 0 and not s.latest for s in m.gears.values())
+    assert m.stream_start is None
+    g.restart()
+    g.advance()
+    m.feed(chunk_input(g.advance()))
+    assert all(c["restarts"] == 1 for c in m.analyzer.counters.values())
+    assert m.stream_start == pytest.approx(1000 / g.fs, rel=1e-15)
+
+
+def test_stale_reasons_from_the_monitor():
+    m = fast()
+    state = m.gears[1]
+    assert m.stale_reason(state, LIMITS) == "waiting for complete chunks"
+    g = SyntheticGearbox(seed=5)
+    m.feed(chunk_input(g.advance()))
+    assert m.stale_reason(state, LIMITS) == "waiting for the first average (0 of 5 revolutions)"
+    run(m, g, 10)
+    assert m.stale_reason(state, LIMITS) is None
+    level, message, _ = gear_status(state, "no sensor data for 3.0 s")
+    assert (level, message) == (th.STALE, "no sensor data for 3.0 s")
+
+
+def test_baselines_learned_then_loaded_into_another_monitor(tmp_path):
+    single = {f"channels.gear{i}": [c] for i, c in enumerate(("b1_x", "b3_x", "b3_x", "b5_x"),
+                                                             1)}
+    m = fast(**single)
+    g = SyntheticGearbox(seed=6)
+    assert m.learned_baselines() is None
+    for _ in range(200):
+        m.feed(chunk_input(g.advance()))
+        if m.learned_baselines() is not None:
+            break
+    bases, variances = m.learned_baselines()
+    assert set(bases) == {"gear1/b1_x", "gear2/b3_x", "gear3/b3_x", "gear4/b5_x"}
+    assert variances["gear1/b1_x"]["na4"] == m.analyzer.baselines(1, "b1_x")[0].mean_variance
+    path = str(tmp_path / "baseline.yaml")
+    assert m.save_baseline_file(path, 5)
+    assert fast(**single).save_baseline_file(str(tmp_path / "not-yet.yaml"), 5) is False
+    assert not (tmp_path / "not-yet.yaml").exists()
+    other = fast(**single)
+    assert other.load_baseline_file(path) == (5, 4)
+    loaded, _ = th.load_baseline_file(path, 2)
+    assert other.rules.baselines["gear1/b1_x"].frozen
+    np.testing.assert_allclose(other.analyzer.baselines(1, "b1_x")[0].mean_variance,
+                               variances["gear1/b1_x"]["na4"], rtol=1e-12)
+    del loaded["gear4/b5_x"]
+    with pytest.raises(ConfigError, match="has no baseline for gear4/b5_x"):
+        fast(**single).load_baselines(loaded, path)
+
+
+def test_level_change_back_to_ok_text():
+    state = SimpleNamespace(gear=SimpleNamespace(name="gear3"), level=th.OK)
+    assert LevelChange(state, th.WARN).text == "gear3: back to OK"
+
+
+def test_latest_waveforms_once_per_period_and_only_new_ones():
+    def result(shaft, channel, value):
+        return SimpleNamespace(gear=SimpleNamespace(shaft=shaft), channel=channel,
+                               tsa=np.full(4, value))
+    w = LatestWaveforms()
+    assert w.due(0.0, 1.0) == {}
+    w.add(result("input", "input_velocity", 1.0))
+    w.add(result("input", "b1_x", 2.0))
+    w.add(result("input", "b1_x", 3.0))                  # the latest of a channel wins
+    w.add(result("output", "b5_x", 4.0))
+    out = w.due(10.0, 1.0)
+    names, data = out["input"]
+    assert names == ["input_velocity", "b1_x"]
+    assert_array_equal(data, [[1.0] * 4, [3.0] * 4])
+    assert set(out) == {"input", "output"}
+    assert w.due(10.5, 1.0) == {}                         # nothing new
+    w.add(result("input", "b1_x", 5.0))
+    assert w.due(10.5, 1.0) == {}                         # new, but within the period
+    assert w.due(11.0, 1.0)["input"][0] == ["b1_x"]

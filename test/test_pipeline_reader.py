@@ -1,0 +1,112 @@
+"""Sensor messages to analyser input (pipeline.reader): validation, reassembly, bags."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+from diagnostics_fakes import SyntheticGearbox
+from gearbox_diagnostics.pipeline.analysis import chunk_arrays
+from gearbox_diagnostics.pipeline.reader import (PART_TOPICS, TOPIC_PARTS, MessageReader,
+                                                 decode_part, read_bag)
+from gearbox_sim.interfaces.messages import MessageError
+
+pytest.importorskip("gearbox.msg", reason="interfaces not built: run 'make setup'")
+
+from gearbox_sim.interfaces import messages  # noqa: E402
+
+RUN = 10**18
+
+
+def parts(chunk, run=RUN):
+    """(part, message) of the three messages of a chunk."""
+    return [(TOPIC_PARTS[t], m) for t, m in messages.chunk_messages(chunk, run)]
+
+
+def test_each_message_decodes_to_what_the_analyzer_takes():
+    c = SyntheticGearbox(seed=1).advance()
+    channels, pulses = chunk_arrays(c)
+    got = {p: decode_part(p, m) for p, m in parts(c)}
+    # accelerations travel as float32, velocities and pulse times as float64
+    assert list(got["accel"]) == list(c.accel_channels)
+    for name, row in got["accel"].items():
+        assert_array_equal(row, channels[name].astype(np.float32).astype(float))
+    assert set(got["encoder"]) == {"input_velocity", "intermediate_velocity", "output_velocity"}
+    for name, row in got["encoder"].items():
+        assert_array_equal(row, channels[name])
+    for shaft, times in got["tach"].items():
+        assert_array_equal(times, pulses[shaft])
+
+
+def test_pulse_outside_the_samples_of_its_message_is_rejected():
+    c = SyntheticGearbox(seed=2).advance()
+    tach = dict(parts(c))["tach"]
+    tach.pulse_counts = [1, 0, 0]
+    tach.pulse_times = [c.t_end + 0.01]
+    with pytest.raises(MessageError, match="pulse of shaft input at .* outside the covered"):
+        decode_part("tach", tach)
+    tach.sample_rate = 0.0
+    with pytest.raises(MessageError, match="sample_rate"):
+        decode_part("tach", tach)
+
+
+def test_reader_releases_complete_chunks_in_order_and_marks_a_restart():
+    g = SyntheticGearbox(seed=3)
+    chunks = [parts(g.advance()) for _ in range(3)]
+    reader = MessageReader(PART_TOPICS, reorder_chunks=4, reorder_timeout=1.0)
+    out = []
+    for p, m in chunks[0] + chunks[2] + chunks[1]:       # chunk 2 before chunk 1
+        out += reader.add(p, m, 0.0)
+    assert [c.first_sample_index for c in out] == [0, 1000, 2000]
+    assert out[0].sample_count == 1000 and out[0].sample_rate == g.fs
+    assert reader.run_id == RUN
+    assert reader.assembler.counters["reordered"] == 1
+    # the source restarts: sample 0 again with another run stamp
+    g.restart()
+    new_run = parts(g.advance(), RUN + 10**12)
+    restarted = []
+    for p, m in new_run:
+        restarted += reader.add(p, m, 0.0)
+    assert restarted[0] is None and restarted[1].first_sample_index == 0
+    # the same message again (same run stamp) is a duplicate, not another restart
+    with pytest.raises(MessageError, match="duplicate"):
+        reader.add(*new_run[0], 0.0)
+
+
+@pytest.fixture
+def write_bag(tmp_path):
+    pytest.importorskip("mcap")
+    from gearbox_sim import bag
+
+    def write(chunks, edit=lambda k, pairs: pairs):
+        path = tmp_path / "bag"
+        with bag.BagWriter(path) as w:
+            for k, c in enumerate(chunks):
+                for topic, msg in edit(k, messages.chunk_messages(c, RUN)):
+                    w.write(topic, msg, RUN + messages.sample_time_ns(c.first_sample_index,
+                                                                      c.sample_rate))
+        return str(path)
+    return write
+
+
+def test_read_bag_counts_skipped_messages_and_incomplete_chunks(write_bag):
+    g = SyntheticGearbox(seed=4)
+    chunks = [g.advance() for _ in range(10)]
+
+    def damage(k, pairs):
+        if k == 3:                           # a NaN sample: skipped, its chunk incomplete
+            acc = pairs[0][1]
+            d = np.asarray(acc.data, dtype=np.float32)
+            d[5] = np.nan
+            acc.data = d
+        if k == 6:                           # the tachometer message is missing
+            pairs = pairs[:2]
+        return pairs
+    stats = {}
+    got = list(read_bag(write_bag(chunks, damage), stats))
+    assert [c.first_sample_index for c in got] == [1000 * k for k in range(10) if k not in (3, 6)]
+    assert stats["messages"] == 29 and stats["chunks"] == 8
+    assert stats["skipped"] == 1 and stats["incomplete"] == 2
+    assert "/gearbox/accelerometers: 1 non-finite samples" in stats["errors"][0]
+    channels, pulses = chunk_arrays(chunks[9])
+    assert_array_equal(got[-1].channels["input_velocity"], channels["input_velocity"])
+    assert_array_equal(got[-1].pulses["output"], pulses["output"])
