@@ -157,7 +157,7 @@ def sink(kind, count, timeout):
 
 # -- measurements --------------------------------------------------------------------------
 def _env():
-    from gearbox_sim.nodes.simulator import configure_dds
+    from gearbox_sim.ros.dds import configure_dds
 
     env = dict(os.environ)
     configure_dds(env)   # 10 ms heartbeats, as the simulator: acknowledgements come quickly

@@ -32,12 +32,12 @@ def test_slow_writer_drops_are_counted_never_silent(tmp_path, ros_context):
         Parameter("output", value=str(path)), Parameter("topics", value=["/test/slow"]),
         Parameter("queue_size", value=5), Parameter("discovery_period", value=0.1),
         Parameter("status_period", value=0.2)])
-    real_write = rec._writer.write
+    real_write = rec.queue.writer.write
 
     def slow_write(*args, **kwargs):
         time.sleep(0.02)   # a disk taking 20 ms per message
         return real_write(*args, **kwargs)
-    rec._writer.write = slow_write
+    rec.queue.writer.write = slow_write
 
     pub_node = rclpy.create_node("slow_pub", context=ros_context)
     qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
@@ -60,7 +60,7 @@ def test_slow_writer_drops_are_counted_never_silent(tmp_path, ros_context):
     # every message reached the callback while the writer was still busy: had the callbacks
     # waited for the disk, the queue could not have overflowed
     assert rec.received["/test/slow"] == 200
-    dropped = rec.dropped["/test/slow"]
+    dropped = rec.queue.dropped["/test/slow"]
     assert dropped > 100
     deadline = time.monotonic() + 5
     while not any(s.level == b"\x01" and "dropped" in s.message for s in statuses) and \
@@ -70,7 +70,7 @@ def test_slow_writer_drops_are_counted_never_silent(tmp_path, ros_context):
     assert warn and "messages dropped" in warn[-1].message
     lines = rec.close()
     assert any("DROPPED (queue full)" in ln and f"{dropped} DROPPED" in ln for ln in lines)
-    written = rec.written["/test/slow"]
+    written = rec.queue.written["/test/slow"]
     assert written + dropped == 200
     info = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert info["custom_data"]["dropped_messages"] == str(dropped)
@@ -98,13 +98,15 @@ def test_topic_selection_and_bad_parameters(tmp_path, ros_context):
             *[Parameter(k, value=v) for k, v in params.items()]])
 
     everything = node("all")
-    assert everything._wanted("/gearbox/accelerometers") and everything._wanted("/clock")
-    assert not everything._wanted("/_hidden/topic")          # hidden, as ros2 bag
+    wants = everything.selection.wants
+    assert wants("/gearbox/accelerometers") and wants("/clock")
+    assert not wants("/_hidden/topic")          # hidden, as ros2 bag
     filtered = node("filtered", regex="^/gearbox/", exclude="tsa")
-    assert filtered._wanted("/gearbox/encoders")
-    assert not filtered._wanted("/gearbox/tsa/input") and not filtered._wanted("/diagnostics")
+    assert filtered.selection.wants("/gearbox/encoders")
+    assert not filtered.selection.wants("/gearbox/tsa/input")
+    assert not filtered.selection.wants("/diagnostics")
     listed = node("listed", topics=["/a", "/b"])
-    assert listed._wanted("/a") and not listed._wanted("/c")
+    assert listed.selection.wants("/a") and not listed.selection.wants("/c")
     # every parameter is read-only: a live change is refused with the reason
     result = listed.set_parameters([Parameter("flush_period", value=2.0)])[0]
     assert not result.successful and "read-only" in result.reason

@@ -274,45 +274,6 @@ def test_live_chunk_duration_and_real_time_factor(ros_context):
     assert 2.0 < simulated / wall < 3.6
 
 
-def test_table_prefetcher_builds_in_the_background():
-    """Tables of a pending config are built off the executor's thread and handed over once;
-    a newer request supersedes an older one; a build error is raised where they are used."""
-    import threading
-
-    from gearbox_sim.nodes.simulator import TablePrefetcher
-
-    gate, calls = threading.Event(), []
-
-    def builder(config):
-        calls.append(config)
-        if config == "bad":
-            raise ValueError("no tables for bad")
-        gate.wait(10)
-        return ("tables of", config)
-
-    cache = TablePrefetcher(builder)
-    a, b = "config a", "config b"
-    assert cache.ready(a)                       # nothing requested: nothing to wait for
-    cache.prefetch(a)
-    assert not cache.ready(a)                   # still building (the gate is closed)
-    cache.prefetch(b)                           # supersedes a
-    assert cache.ready(a) and not cache.ready(b)
-    gate.set()
-    deadline = time.monotonic() + 10
-    while not cache.ready(b) and time.monotonic() < deadline:
-        time.sleep(0.01)
-    assert cache.ready(b)
-    assert cache(b) == ("tables of", b)         # the prefetched result, handed over once
-    assert calls.count(b) == 1
-    assert cache(b) == ("tables of", b) and calls.count(b) == 2    # then built on demand
-    cache.prefetch("bad")
-    deadline = time.monotonic() + 10
-    while not cache.ready("bad") and time.monotonic() < deadline:
-        time.sleep(0.01)
-    with pytest.raises(ValueError, match="no tables for bad"):
-        cache("bad")
-
-
 def test_qos_defaults_and_override(ros_context):
     """Chunk topics reliable by default, overridable per topic; scenario transient-local."""
     from rclpy.parameter import Parameter

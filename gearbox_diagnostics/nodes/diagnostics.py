@@ -441,7 +441,7 @@ class DiagnosticsNode(Node):
 def main(argv=None):
     """Entry point of ``diagnostics``; returns the exit status."""
     _, ros_args = lifecycle.parse("diagnostics", DESCRIPTION, argv, epilog=EPILOG)
-    return lifecycle.run_node("diagnostics", DiagnosticsNode, ros_args)
+    return lifecycle.run("diagnostics", ros_args, DiagnosticsNode)
 
 
 if __name__ == "__main__":

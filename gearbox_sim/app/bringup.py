@@ -11,33 +11,27 @@ run is and the indicator summary: the last ``GearCondition`` of every gear and c
 back from the bag (so the summary is also a check that the bag holds the results).
 
 Executor: single-threaded by default. The recorder writes on its own thread, so the executor
-only runs the simulator's timer, the diagnostics callbacks and the recorder's queue puts;
-``benchmarks/bench_recorder.py --bringup`` measured both executors (docs/recording.md): the
-multi-threaded one used 10-13 % more CPU and kept the pace worse (real-time factor 0.95-0.98
-against 1.0-1.1), its heavier dispatch not repaid by what the GIL lets run in parallel.
-``--executor multi`` selects it anyway.
+only runs the simulator's timer, the diagnostics callbacks and the recorder's queue puts; the
+multi-threaded one (``--executor multi``) costs more CPU and keeps the pace worse, its heavier
+dispatch not repaid by what the GIL lets run in parallel (measured with
+``benchmarks/bench_recorder.py --bringup``: docs/recording.md).
 
-Stopping: after ``--duration``, on Ctrl-C / SIGTERM, or when the recorder stops on a write
-error (full disk: exit status 1). The simulator is destroyed first, the in-flight messages
-are given ``--drain`` seconds to arrive, then the recorder closes the bag.
+Stopping (:func:`gearbox_sim.ros.lifecycle.run`): after ``--duration``, on Ctrl-C / SIGTERM, or
+when the recorder stops on a write error (full disk: exit status 1). The simulator stops first,
+the in-flight messages are given ``--drain`` seconds to arrive, then the recorder closes the bag.
 """
 
 import os
-import signal
 import sys
 import time
 
-import rclpy
-from rclpy.executors import (ExternalShutdownException, MultiThreadedExecutor,
-                             SingleThreadedExecutor)
 from rclpy.parameter import Parameter
 
-from gearbox_sim.interfaces import messages
-
-from gearbox_sim.ros import lifecycle
 from gearbox_sim.errors import GearboxError
-from gearbox_sim.nodes.recorder import (RecorderNode, ignore_signals_while_closing,
-                                        init_with_signals, stop_requested)
+from gearbox_sim.interfaces import messages
+from gearbox_sim.nodes.recorder import RecorderNode
+from gearbox_sim.ros import lifecycle
+from gearbox_sim.ros.dds import configure_dds
 
 DESCRIPTION = (
     "Bringup: simulator, diagnostics and recorder in one process on the paper's crack "
@@ -127,84 +121,31 @@ def _render_report(bag_path, out):
     return f"report: {out} ({len(pngs)} figures, summary.txt)"
 
 
-def _stop(executor, nodes, drain):
-    """Stop the run: no callback in flight, drain without the simulator, close the bag.
-
-    The executor is shut down first (it waits for the callbacks running on its threads), so
-    no node is destroyed under a running callback; the recorder and the diagnostics node then
-    get ``drain`` seconds on a fresh executor for the messages still in flight; the recorder
-    is always closed, whatever fails before; further SIGINT / SIGTERM are ignored meanwhile.
-    """
-    ignore_signals_while_closing()
-    try:
-        executor.shutdown(timeout_sec=10.0)
-    except Exception as exc:  # keep going: the bag must be closed
-        print(f"bringup: executor shutdown: {exc}", file=sys.stderr)
-    rest = [n for name, n in nodes.items() if name != "simulator"]
-    if rest and drain > 0 and rclpy.ok():
-        ex = SingleThreadedExecutor()
-        try:
-            for node in rest:
-                ex.add_node(node)
-            ex.spin_until_future_complete(rclpy.task.Future(), timeout_sec=drain)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        finally:
-            ex.shutdown()
-    for name in ("simulator", "recorder", "diagnostics"):
-        node = nodes.pop(name, None)
-        if node is None:
-            continue
-        try:
-            node.destroy_node()
-        except Exception as exc:
-            print(f"bringup: destroying {name}: {exc}", file=sys.stderr)
-    rclpy.try_shutdown()
-
-
 def main(argv=None):
     """Entry point of ``bringup``; returns the exit status."""
     args, ros_args = lifecycle.parse("bringup", DESCRIPTION, argv, _add_arguments, EPILOG)
     from gearbox_diagnostics.nodes.diagnostics import DiagnosticsNode
-    from gearbox_sim.nodes.simulator import SimulatorNode, configure_dds
+    from gearbox_sim.nodes.simulator import SimulatorNode
 
     folder = run_folder(args.runs_dir, args.scenario)
     bag_path = os.path.join(folder, "bag")
-    configure_dds()
-    init_with_signals(ros_args)
-    nodes = {}
-    status = 0
-    executor = (MultiThreadedExecutor(num_threads=3) if args.executor == "multi"
-                else SingleThreadedExecutor())
-    try:
-        nodes["diagnostics"] = DiagnosticsNode()
-        nodes["simulator"] = SimulatorNode(parameter_overrides=[
-            Parameter("scenario", value=args.scenario)])
+
+    def recorder():
         # the recorder last: the others' topics are in the local graph already, so it
         # subscribes to them in its constructor, before the simulator's first chunk; it
         # creates the run folder
-        nodes["recorder"] = RecorderNode(parameter_overrides=[
+        node = RecorderNode(parameter_overrides=[
             Parameter("output", value=bag_path), Parameter("discovery_period", value=0.1)])
-        for node in nodes.values():
-            executor.add_node(node)
         print(f"bringup: running '{args.scenario}' for {args.duration:g} s "
               f"({args.executor}-threaded executor); bag: {bag_path}", flush=True)
-        recorder = nodes["recorder"]
-        executor.spin_until_future_complete(recorder.done, timeout_sec=args.duration)
-        if recorder.done.done():
-            status = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        print("bringup: interrupted, closing the bag", file=sys.stderr)
-    except GearboxError as exc:
-        print(f"bringup: error: {exc}", file=sys.stderr)
-        status = 2
-    except Exception as exc:
-        if not stop_requested(exc):
-            raise
-        # the interrupt surfaced inside an rclpy call (as a RuntimeError)
-        print("bringup: interrupted, closing the bag", file=sys.stderr)
-    finally:
-        _stop(executor, nodes, args.drain)
+        return node
+
+    configure_dds()
+    status = lifecycle.run(
+        "bringup", ros_args,
+        lambda: SimulatorNode(parameter_overrides=[Parameter("scenario", value=args.scenario)]),
+        DiagnosticsNode, recorder, threads=3 if args.executor == "multi" else 1,
+        duration=args.duration, drain=args.drain, interrupted="interrupted, closing the bag")
     if status == 2 or not os.path.isfile(os.path.join(bag_path, "metadata.yaml")):
         return status or 1
     print(f"bringup: run folder {folder}")
@@ -213,7 +154,6 @@ def main(argv=None):
     for line in condition_summary(bag_path):
         print(f"  {line}")
     if not args.no_report:
-        signal.signal(signal.SIGINT, signal.default_int_handler)  # the bag is closed now
         try:
             print(f"bringup: {_render_report(bag_path, os.path.join(folder, 'report'))}")
         except KeyboardInterrupt:

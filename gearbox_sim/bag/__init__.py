@@ -1,5 +1,8 @@
 """rosbag2 bags in MCAP: the format, the writer, the reader and the recovery of killed recordings.
 
+Also the queued writer of a recorder (:mod:`~gearbox_sim.bag.queued`) and the timing of a
+playback (:mod:`~gearbox_sim.bag.playback`).
+
 May import :mod:`gearbox_sim.errors` and :mod:`gearbox_sim.interfaces` (for message
 definitions); no rclpy but its CDR codec ``rclpy.serialization``, imported on first use.
 The public API is re-exported here: ``from gearbox_sim.bag import BagWriter, read_messages``.

@@ -3,7 +3,8 @@
 :class:`ReplayNode` reads a rosbag2 MCAP bag - ours, or one written by ``ros2 bag record``
 or any other rosbag2 writer - and publishes every message on its topic as the serialized
 CDR bytes stored in the file (``Publisher.publish`` takes ``bytes``: no deserialize /
-serialize round trip). Timing: a steady (wall-clock) timer publishes each message when its
+serialize round trip). Timing (:class:`~gearbox_sim.bag.playback.Playback`): a steady
+(wall-clock) timer publishes each message when its
 log time, relative to the start, divided by ``rate``, has elapsed since playback began; so a
 late tick never accumulates into drift. Options: rate factor, loop, topic selection and
 remapping, start offset, ``/clock`` (``rosgraph_msgs/Clock`` at ``clock_frequency`` with the
@@ -21,26 +22,19 @@ import os
 import sys
 import time
 
-import rclpy
-import yaml
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.exceptions import ParameterException, ParameterUninitializedException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 
-from gearbox_sim import bag
-
-from gearbox_sim.ros import lifecycle
-
+from gearbox_sim.bag.playback import Playback, bag_topics
+from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import ros_types
-from gearbox_sim.cli.play import add_arguments
-from gearbox_sim.errors import BagError, ConfigError, GearboxError
-from gearbox_sim.nodes.recorder import init_with_signals, stop_requested
+from gearbox_sim.ros import lifecycle
+from gearbox_sim.ros.topics import parse_remaps, publisher_qos
 
 DESCRIPTION = (
     "Replay: publishes a rosbag2 MCAP bag on its topics with the original timing "
@@ -59,61 +53,6 @@ DEFAULTS = {
     "qos_depth": 100,
     "tick": 0.002,
 }
-
-
-def bag_topics(path):
-    """Return the topics of a bag: name -> (type name, list of offered QoS profiles).
-
-    Raises
-    ------
-    BagError
-        If a file has no summary (a killed recording: run ``gearbox rebuild``).
-    """
-    from mcap.exceptions import McapError
-    from mcap.reader import make_reader
-
-    topics = {}
-    for fpath in bag.mcap_files(path):
-        try:
-            with open(fpath, "rb") as f:
-                summary = make_reader(f).get_summary()
-        except (McapError, OSError, ValueError, EOFError) as exc:
-            raise BagError(f"cannot read {fpath}: {exc!r} (a killed recording? run "
-                           f"'gearbox rebuild {path}' first)") from exc
-        if summary is None:
-            raise BagError(f"{fpath} has no summary (a killed recording?): run "
-                           f"'gearbox rebuild {path}' first")
-        for ch in summary.channels.values():
-            schema = summary.schemas.get(ch.schema_id)
-            if ch.message_encoding != "cdr":
-                continue
-            qos = yaml.safe_load(ch.metadata.get("offered_qos_profiles", "") or "[]") or []
-            topics.setdefault(ch.topic, (schema.name if schema else "", qos))
-    return topics
-
-
-def _publisher_qos(profiles, depth):
-    rel = {p.get("reliability") for p in profiles}
-    dur = {p.get("durability") for p in profiles}
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
-        reliability=(ReliabilityPolicy.BEST_EFFORT if rel == {"best_effort"}
-                     else ReliabilityPolicy.RELIABLE),
-        durability=(DurabilityPolicy.TRANSIENT_LOCAL if dur == {"transient_local"}
-                    else DurabilityPolicy.VOLATILE))
-
-
-def _parse_remaps(items):
-    out = {}
-    for item in items or ():
-        if ":=" not in item:
-            raise ConfigError(f"remap {item!r}: expected 'from:=to'")
-        src, dst = item.split(":=", 1)
-        if not src.startswith("/") or not dst:
-            raise ConfigError(f"remap {item!r}: 'from' must be an absolute topic "
-                              f"name and 'to' not empty")
-        out[src] = dst
-    return out
 
 
 class ReplayNode(Node):
@@ -144,11 +83,10 @@ class ReplayNode(Node):
         self._path = p["bag"]
         self._rate = p["rate"]
         self._loop = p["loop"]
-        self._offset_ns = int(round(p["start_offset"] * 1e9))
         self._wait = p["wait_for_subscribers"]
         self._ack_timeout = 5.0
         selection = self._string_array("topics")
-        remaps = _parse_remaps(self._string_array("remap"))
+        remaps = parse_remaps(self._string_array("remap"))
         topics = bag_topics(self._path)
         if selection:
             missing = sorted(set(selection) - set(topics))
@@ -177,14 +115,12 @@ class ReplayNode(Node):
         for topic, (type_name, profiles) in topics.items():
             out = remaps.get(topic, topic)
             self._pubs[topic] = self.create_publisher(
-                classes[topic], out, _publisher_qos(profiles, p["qos_depth"]))
+                classes[topic], out, publisher_qos(profiles, p["qos_depth"]))
         self.published = {remaps.get(t, t): 0 for t in topics}
         self._out = {t: remaps.get(t, t) for t in topics}
-        self._bag_start = self._first_time()
+        self._playback = Playback(self._path, list(self._pubs), p["rate"],
+                                  int(round(p["start_offset"] * 1e9)))
         self.done = Future()
-        self._messages = None
-        self._next = None
-        self._wall0 = None
         self._waiting_since = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = self.create_timer(p["tick"], self._tick, clock=steady)
@@ -195,7 +131,7 @@ class ReplayNode(Node):
                 successful=False, reason="replay parameters are read-only: restart it"))
         self.get_logger().info(
             f"replaying {self._path} ({len(self._pubs)} topics) at rate {self._rate}"
-            + (f" from +{p['start_offset']} s" if self._offset_ns else "")
+            + (f" from +{p['start_offset']} s" if p["start_offset"] else "")
             + (", looping" if self._loop else ""))
 
     # -- parameters ------------------------------------------------------------------------
@@ -234,68 +170,60 @@ class ReplayNode(Node):
             return []
 
     # -- playback --------------------------------------------------------------------------
-    def _first_time(self):
-        first = None
-        for m in bag.read_messages(self._path, list(self._pubs)):
-            first = m.log_time_ns
-            break
-        if first is None:
-            raise BagError(f"the bag {self._path} holds no message on the selected "
-                           f"topics")
-        return first
-
-    def _restart(self):
-        start = self._bag_start + self._offset_ns
-        self._messages = (m for m in bag.read_messages(self._path, list(self._pubs))
-                          if m.log_time_ns >= start)
-        self._next = next(self._messages, None)
-        self._wall0 = time.monotonic()
-
-    def _bag_time_ns(self, now=None):
-        """Bag log time of the playback position, ns."""
-        if self._wall0 is None:
-            return self._bag_start + self._offset_ns
-        now = time.monotonic() if now is None else now
-        return self._bag_start + self._offset_ns + int((now - self._wall0) * self._rate * 1e9)
-
     def _tick(self):
         if self.done.done():
             return
-        if self._messages is None:
+        if not self._playback.started:
             waited = time.monotonic() - self._waiting_since
             if self._wait > 0 and waited < self._wait and any(
                     p.get_subscription_count() == 0 for p in self._pubs.values()):
                 return
-            self._restart()
-        now = time.monotonic()
-        due_ns = self._bag_time_ns(now)
-        while self._next is not None and self._next.log_time_ns <= due_ns:
-            m = self._next
+            self._playback.restart(time.monotonic())
+        for m in self._playback.due(time.monotonic()):
             self._pubs[m.topic].publish(m.data)
             self.published[self._out[m.topic]] += 1
-            self._next = next(self._messages, None)
-        if self._next is None:
+        if self._playback.finished:
             if self._loop:
-                self._restart()
+                self._playback.restart(time.monotonic())
             else:
-                self._timer.cancel()
-                # a process that exits at once takes unacknowledged reliable samples with it
-                unacked = [t for t, p in self._pubs.items()
-                           if not p.wait_for_all_acked(Duration(seconds=self._ack_timeout))]
-                total = sum(self.published.values())
-                self.get_logger().info(
-                    f"replay finished: {total} messages ({self.published})"
-                    + (f"; not acknowledged within {self._ack_timeout:g} s on {unacked}"
-                       if unacked else ""))
-                self.done.set_result(total)
+                self._finish()
+
+    def _finish(self):
+        self._timer.cancel()
+        # a process that exits at once takes unacknowledged reliable samples with it
+        unacked = [t for t, p in self._pubs.items()
+                   if not p.wait_for_all_acked(Duration(seconds=self._ack_timeout))]
+        total = sum(self.published.values())
+        self.get_logger().info(
+            f"replay finished: {total} messages ({self.published})"
+            + (f"; not acknowledged within {self._ack_timeout:g} s on {unacked}"
+               if unacked else ""))
+        self.done.set_result(total)
 
     def _publish_clock(self):
-        if self._messages is None or self.done.done():
+        if not self._playback.started or self.done.done():
             return
-        t = self._bag_time_ns()
+        t = self._playback.bag_time_ns(time.monotonic())
         msg = self._clock_msg()
         msg.clock.sec, msg.clock.nanosec = t // 10**9, t % 10**9
         self._clock_pub.publish(msg)
+
+
+def add_arguments(parser):
+    """Add the options of the ``replay`` executable (also those of ``gearbox play``)."""
+    parser.add_argument("bag", nargs="?", help="bag folder or .mcap file (or -p bag:=...)")
+    parser.add_argument("-r", "--rate", type=float, help="rate factor (default 1)")
+    parser.add_argument("-l", "--loop", action="store_true", default=None,
+                        help="start again at the end")
+    parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
+    parser.add_argument("--remap", nargs="+", metavar="FROM:=TO",
+                        help="publish bag topic FROM on TO")
+    parser.add_argument("--start-offset", type=float, metavar="S",
+                        help="start this many seconds into the bag")
+    parser.add_argument("--clock", action="store_true", default=None,
+                        help="publish /clock with the bag time (for use_sim_time nodes)")
+    parser.add_argument("--wait-for-subscribers", type=float, metavar="S",
+                        help="wait up to S seconds for a subscriber on every topic")
 
 
 def overrides(args):
@@ -314,27 +242,8 @@ def overrides(args):
 
 def play(args, ros_args=(), prog="replay"):
     """Run a ReplayNode until the bag has been played (or interrupted); return the status."""
-    node = None
-    status = 0
-    try:
-        init_with_signals(list(ros_args))
-        node = ReplayNode(parameter_overrides=overrides(args))
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin_until_future_complete(node.done)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (GearboxError, ParameterException) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        status = 2
-    except Exception as exc:
-        if not stop_requested(exc):
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return lifecycle.run(prog, list(ros_args),
+                         lambda: ReplayNode(parameter_overrides=overrides(args)))
 
 
 def main(argv=None):

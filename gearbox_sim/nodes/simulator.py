@@ -29,20 +29,17 @@ Parameters: every configuration value under its dotted name (:mod:`gearbox_sim.r
 applied on top, explicit parameter overrides come last.  Live changes (load torque, speed set
 point, crack, errors, friction, sensor chain, chunk length) are validated as a whole
 configuration in the on-set callback (an invalid one is refused with the configuration's reason
-and nothing changes) and applied together at the next chunk boundary.
+and nothing changes) and applied together at the next chunk boundary
+(:class:`~gearbox_sim.simulation.live.LiveChanges`).
 
-Pacing: with ``real_time_factor`` > 0 the timer period is one chunk of wall time; a chunk is
-published on the tick nearest its due time.  A node that falls behind keeps every sample (no
-index is ever skipped): it publishes the overdue chunks back to back, at most one tick's worth
-of work per callback so the parameter services stay responsive, counts each chunk published
-more than one chunk late, and reports the lag on ``/diagnostics`` (WARN).
-Flow control, at every factor: chunks are published while every reliable subscriber has
-acknowledged everything (``wait_for_all_acked``) or fewer than half the history depth are
-unacknowledged, so nothing leaves the writer's history before a reliable reader has it; a
-subscriber that stops acknowledging holds the stream back (reported) rather than losing chunks.
-``real_time_factor`` = 0 runs as fast as that lets chunks out.  Acknowledgements answer the
-writer's heartbeats, which Fast DDS sends every 3 s by default: :func:`configure_dds` (called
-by :func:`main`) sets 10 ms.
+Pacing and flow control (:class:`~gearbox_sim.simulation.pacing.Pacer`): with
+``real_time_factor`` > 0 the timer period is one chunk of wall time and a chunk is published on
+the tick nearest its due time; a node that falls behind keeps every sample, publishes the
+overdue chunks back to back and reports the lag (WARN). At every factor chunks go out only
+while the reliable subscribers keep up with their acknowledgements, so none is pushed out of a
+writer's history unseen; ``real_time_factor`` = 0 runs as fast as that allows. Acknowledgements
+answer the writer's heartbeats, which Fast DDS sends every 3 s by default:
+:func:`gearbox_sim.ros.dds.configure_dds` (called by :func:`main`) sets 10 ms.
 ``wait_for_subscribers`` holds sample 0 until that many subscribers are matched.
 
 Stamps: sample ``i`` is stamped ``run_start + i / fs``; ``run_start`` is the system time at start,
@@ -54,13 +51,10 @@ reason is logged, ``/diagnostics`` reports ERROR, and the node stays up for insp
 it to run again.
 """
 
-import os
 import sys
-import threading
 import time
-from pathlib import Path
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
@@ -71,47 +65,28 @@ from rclpy.qos_overriding_options import QoSOverridingOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
-from gearbox_sim.interfaces import messages
-
-from gearbox_sim.ros import lifecycle
-
-from gearbox_sim.ros import node_params
 from gearbox_sim.config import load_config
 from gearbox_sim.errors import ConfigError, IntegrationError
+from gearbox_sim.interfaces import messages
 from gearbox_sim.interfaces.ros_types import message_class
-from gearbox_sim.simulation.driver import (LIVE_PARAMETERS, TABLE_PARAMETERS, Simulation,
-                                           changed_parameters)
+from gearbox_sim.ros import lifecycle, node_params, status
+from gearbox_sim.ros.dds import configure_dds
+from gearbox_sim.simulation.driver import Simulation
+from gearbox_sim.simulation.live import LiveChanges, TablePrefetcher
+from gearbox_sim.simulation.pacing import Next, Pacer
+from gearbox_sim.simulation.truth import scenario_truth
 
 NODE_NAME = "simulator"
 JOINT_STATE_TOPIC = "/joint_states"
 DIAGNOSTICS_TOPIC = "/diagnostics"
 CLOCK_TOPIC = "/clock"
-#: topics carrying one message per chunk (flow-controlled at real_time_factor 0)
+HARDWARE_ID = "gearbox simulator"
+#: topics carrying one message per chunk (flow-controlled)
 CHUNK_TOPICS = (messages.ACCEL_TOPIC, messages.ENCODER_TOPIC, messages.TACH_TOPIC)
 #: history depth of the chunk topics (2.5 s of 50 ms chunks)
 CHUNK_DEPTH = 50
 #: history depth of the transient-local scenario topic (revisions kept for late joiners)
 SCENARIO_DEPTH = 100
-#: wall-clock budget of one timer callback at real_time_factor 0, s
-FAST_BUDGET = 0.02
-#: chunks published ahead of the acknowledgements at real_time_factor 0 (half the depth)
-FAST_AHEAD = CHUNK_DEPTH // 2
-#: timer period at real_time_factor 0, s
-FAST_PERIOD = 0.001
-
-#: Fast DDS profile: reliable writers send a heartbeat every 10 ms while data is unacknowledged
-#: (default 3 s), so subscribers acknowledge each chunk within milliseconds; real_time_factor 0
-#: paces itself on those acknowledgements
-FASTDDS_PROFILE = """\
-<?xml version="1.0" encoding="UTF-8"?>
-<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <data_writer profile_name="gearbox_simulator_writer" is_default_profile="true">
-    <times>
-      <heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod>
-    </times>
-  </data_writer>
-</profiles>
-"""
 
 DESCRIPTION = (
     "Simulator node: integrates the 26-DOF gearbox model in real-time-paced chunks "
@@ -155,101 +130,6 @@ NODE_PARAMETERS = (
 )
 
 
-def key_values(values):
-    """Return ``diagnostic_msgs/KeyValue`` items of a dict (floats to 6 significant digits)."""
-    out = []
-    for k, v in values.items():
-        text = f"{v:.6g}" if isinstance(v, float) else str(v)
-        out.append(KeyValue(key=k, value=text))
-    return out
-
-
-def scenario_truth(config, effective_sample_index):
-    """Return the ground truth of a configuration as the fields of a ``Scenario`` message.
-
-    Parameters
-    ----------
-    config : GearboxConfig
-    effective_sample_index : int
-        First sample from which the configuration holds.
-
-    Returns
-    -------
-    dict
-        Keys of :func:`gearbox_sim.interfaces.messages.scenario_message` (SI: rad/s, N m, m, rad).
-    """
-    c = config.crack
-    return {
-        "name": config.scenario.name, "description": config.scenario.description,
-        "effective_sample_index": int(effective_sample_index),
-        "sample_rate": config.sensors.sample_rate,
-        "input_speed": config.operating.input_speed,
-        "load_torque": config.operating.load_torque,
-        "crack_gear": c.gear if c.length > 0.0 else 0, "crack_tooth": c.tooth,
-        "crack_length": c.length, "crack_angle": c.angle,
-        "max_geometric_error": config.errors.max_combined,
-        "accelerometer_noise_density": config.sensors.accelerometer.noise_density,
-        "random_seed": config.sensors.seed, "config_yaml": config.to_yaml(),
-    }
-
-
-class TablePrefetcher:
-    """Mesh tables of a pending configuration, built on a worker thread.
-
-    A crack or error change needs new mesh tables (0.2-0.7 s for the default grid); building
-    them on the executor's thread would stall the stream for that long. The node asks for
-    them when it accepts the change (:meth:`prefetch`), keeps streaming the old configuration
-    until they are :meth:`ready`, and the Simulation's ``mesh_builder`` (this object) then
-    returns them at once. Only the newest request is kept.
-
-    Parameters
-    ----------
-    builder : callable
-        ``config -> (MeshTable, MeshTable)``, default ``gearbox_sim.model.mesh.build_mesh_tables``.
-    """
-
-    def __init__(self, builder=None):
-        if builder is None:
-            from gearbox_sim.model.mesh import build_mesh_tables as builder
-        self._builder = builder
-        self._lock = threading.Lock()
-        self._config = None
-        self._result = None            # (tables, exception) once built
-        self._done = threading.Event()
-
-    def prefetch(self, config):
-        """Start building the tables of ``config`` in the background."""
-        done = threading.Event()
-        with self._lock:
-            self._config, self._result, self._done = config, None, done
-
-        def work():
-            try:
-                result = (self._builder(config), None)
-            except Exception as exc:   # re-raised on the executor's thread by __call__
-                result = (None, exc)
-            with self._lock:
-                if self._config is config:
-                    self._result = result
-            done.set()
-        threading.Thread(target=work, name="mesh-tables", daemon=True).start()
-
-    def ready(self, config):
-        """Return True unless the tables of ``config`` are still being built."""
-        with self._lock:
-            return self._config is not config or self._done.is_set()
-
-    def __call__(self, config):
-        """Return the tables of ``config``: the prefetched ones, or built now."""
-        with self._lock:
-            if self._config is config and self._result is not None:
-                (tables, exc), self._config, self._result = self._result, None, None
-                if exc is not None:
-                    raise exc
-                return tables
-        return self._builder(config)
-
-
 class SimulatorNode(Node):
     """The gearbox simulator node (see the module docstring).
 
@@ -283,15 +163,14 @@ class SimulatorNode(Node):
         config = base.replace(values)
         self._warn_unknown_overrides()
 
-        self._tables = None
         if simulation_factory is None:
-            self._tables = TablePrefetcher()
-            self._sim = Simulation(config, mesh_builder=self._tables)
+            tables = TablePrefetcher()
+            self._sim = Simulation(config, mesh_builder=tables)
+            self._changes = LiveChanges(tables)
         else:
             self._sim = simulation_factory(config)
-        self._pending = None          # accepted configuration not yet applied
+            self._changes = LiveChanges()
         self._revision = 0
-        self._rtf = float(own["real_time_factor"])
         self._publish_clock = bool(own["publish_clock"])
         self._js_rate = float(own["joint_state_rate"])
         self._js_next = 0.0
@@ -302,28 +181,16 @@ class SimulatorNode(Node):
         self.add_pre_set_parameters_callback(node_params.coerce_numbers(self))
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        # pacing state (steady clock, ns) and statistics
-        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._chunks = 0
-        self._late = 0
-        self._max_late = 0.0
-        self._waits = 0
-        self._compute = 0.0
-        self._wait_since = None       # steady ns since when rtf 0 waits for acknowledgements
-        self._outstanding = 0         # chunks published since all were last acknowledged
         depths = [p.qos_profile.depth for p in self._chunk_pubs.values()
                   if p.qos_profile.history != HistoryPolicy.KEEP_ALL]
-        # never more unacknowledged chunks than the history keeps: none is overwritten unseen
-        self._ahead = max(1, min(depths, default=2 * FAST_AHEAD) // 2)
+        now = time.monotonic_ns()
+        self._pacer = Pacer(self._sim.sample_rate, own["real_time_factor"], depths, now)
         self._wait_for_subscribers = int(own["wait_for_subscribers"])
         # the run starts on the first tick the executor serves (see _start)
-        now = time.monotonic_ns()
-        self._started = False
         self._run_start_ns = 0 if self._sim_time else time.time_ns()
-        self._anchor_wall, self._anchor_sim = now, 0.0
-        self._diag_last = (now, 0.0, 0)
-        self._timer = self.create_timer(self._tick_period(), self._on_tick,
-                                        clock=self._steady)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._timer = self.create_timer(self._pacer.tick_period(self._chunk_samples()),
+                                        self._on_tick, clock=self._steady)
         self._catch_up = self.create_guard_condition(self._on_tick)
         self._diag_timer = self.create_timer(own["diagnostics_period"],
                                              self._publish_diagnostics,
@@ -332,7 +199,7 @@ class SimulatorNode(Node):
         self.get_logger().info(
             f"simulating '{config.scenario.name}' at {config.sensors.sample_rate:g} Hz, "
             f"{config.samples_per_chunk} samples per chunk, real_time_factor "
-            f"{self._rtf:g}")
+            f"{self._pacer.real_time_factor:g}")
 
     # -- setup -------------------------------------------------------------------------
     def _make_publishers(self):
@@ -378,42 +245,20 @@ class SimulatorNode(Node):
             elif p.name == "real_time_factor":
                 rtf = float(p.value)
         if changes:
-            base = self._pending or self._sim.config
             try:
-                new = base.replace(changes)
+                self._changes.accept(self._sim.config, changes)
             except ConfigError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
-            frozen = [k for k in changed_parameters(self._sim.config, new)
-                      if not k.startswith(LIVE_PARAMETERS)]
-            if frozen:
-                return SetParametersResult(
-                    successful=False,
-                    reason=f"cannot change {', '.join(frozen)} while running")
-            if self._tables is not None and any(
-                    k.startswith(TABLE_PARAMETERS)
-                    for k in changed_parameters(self._sim.config, new)):
-                self._tables.prefetch(new)
-            self._pending = new
         if rtf is not None:
-            self._set_real_time_factor(rtf)
+            self._pacer.set_real_time_factor(time.monotonic_ns(), rtf, self._sim.sample_index,
+                                             self._chunk_samples())
+            self._set_timer_period()
+            self._timer.reset()
+            self.get_logger().info(f"real_time_factor {rtf:g}")
         return SetParametersResult(successful=True)
 
-    def _set_real_time_factor(self, rtf):
-        now = time.monotonic_ns()
-        published = self._sim.sample_index / self._sim.sample_rate
-        if self._rtf > 0 and rtf > 0:
-            lag = self._due(now) - published
-            chunk = self._chunk_samples() / self._sim.sample_rate
-            self._anchor_sim = self._due(now) if lag >= chunk else published
-        else:
-            self._anchor_sim = published
-        self._anchor_wall, self._rtf = now, rtf
-        self._timer.timer_period_ns = int(self._tick_period() * 1e9)
-        self._timer.reset()
-        self.get_logger().info(f"real_time_factor {rtf:g}")
-
     def _apply_pending(self):
-        new, self._pending = self._pending, None
+        new = self._changes.take()
         index = self._sim.sample_index
         try:
             changed = self._sim.reconfigure(new)
@@ -428,8 +273,8 @@ class SimulatorNode(Node):
         self._publish_scenario(items)
         self.get_logger().info(f"revision {self._revision} from sample {index}: "
                                f"{', '.join(items)}")
-        if any(k == "simulation.chunk_duration" for k in changed) and self._rtf > 0:
-            self._timer.timer_period_ns = int(self._tick_period() * 1e9)
+        if "simulation.chunk_duration" in changed and self._pacer.real_time_factor > 0:
+            self._set_timer_period()
 
     def _publish_scenario(self, changes):
         index = self._sim.sample_index
@@ -439,23 +284,12 @@ class SimulatorNode(Node):
         self._scenario_pub.publish(msg)
 
     # -- pacing ------------------------------------------------------------------------
-    def _applicable(self):
-        """Return True if the pending change can be applied at the next boundary."""
-        return self._pending is not None and (self._tables is None
-                                              or self._tables.ready(self._pending))
-
     def _chunk_samples(self):
         """Return the length of the next chunk, samples."""
-        return (self._pending if self._applicable() else self._sim.config).samples_per_chunk
+        return self._changes.next_config(self._sim.config).samples_per_chunk
 
-    def _tick_period(self):
-        if self._rtf <= 0:
-            return FAST_PERIOD
-        return max(1e-3, self._chunk_samples() / self._sim.sample_rate / self._rtf)
-
-    def _due(self, now_ns):
-        """Return the simulated time due at steady time ``now_ns``, s."""
-        return self._anchor_sim + (now_ns - self._anchor_wall) * 1e-9 * self._rtf
+    def _set_timer_period(self):
+        self._timer.timer_period_ns = int(self._pacer.tick_period(self._chunk_samples()) * 1e9)
 
     def _start(self, now):
         """Start the run at steady time ``now``: sample 0 is "now".
@@ -464,15 +298,12 @@ class SimulatorNode(Node):
         start spinning (or waits for subscribers) does not make the first chunks late. The
         timer's ticks then fall on the chunks' due times. Scenario revision 0 goes out here.
         """
-        self._started = True
         self._run_start_ns = 0 if self._sim_time else time.time_ns()
-        self._anchor_wall, self._anchor_sim = now, 0.0
-        self._diag_last = (now, 0.0, 0)
+        self._pacer.start(now)
         self._publish_scenario([])
 
-    def _waiting_for_subscribers(self):
-        count = self._chunk_pubs[messages.ACCEL_TOPIC].get_subscription_count()
-        return count < self._wait_for_subscribers
+    def _subscribers(self):
+        return self._chunk_pubs[messages.ACCEL_TOPIC].get_subscription_count()
 
     def _acked(self):
         zero = Duration(seconds=0)
@@ -482,68 +313,40 @@ class SimulatorNode(Node):
         if self._failed:
             return
         start = time.monotonic_ns()
-        if not self._started:
-            if not self._waiting_for_subscribers():
+        if not self._pacer.started:
+            if self._subscribers() >= self._wait_for_subscribers:
                 self._start(start)
             return
-        fs = self._sim.sample_rate
-        if self._rtf <= 0:
-            while time.monotonic_ns() - start < FAST_BUDGET * 1e9:
-                if not self._may_publish(start) or not self._step():
-                    return
-            return
-        period = self._tick_period()
-        while True:
-            now = time.monotonic_ns()
-            end = (self._sim.sample_index + self._chunk_samples()) / fs
-            late = (self._due(now) - end) / self._rtf      # wall s past its due time
-            if late < -0.5 * period or not self._may_publish(now):
+        while self._pacer.ready(time.monotonic_ns(), self._sim.sample_index,
+                                self._chunk_samples(), self._acked):
+            compute = self._step()
+            if compute is None:
                 return
-            if late > self._chunk_samples() / fs / self._rtf:
-                self._late += 1
-            self._max_late = max(self._max_late, late)
-            if not self._step():
-                return
-            if time.monotonic_ns() - start > period * 1e9:
-                # still behind after a tick's worth of work: come back as soon as the
-                # executor has served the rest (a timer would idle to its next period)
+            step = self._pacer.after_chunk(start, time.monotonic_ns(), self._chunk_samples(),
+                                           compute)
+            if step is Next.CATCH_UP:
                 self._catch_up.trigger()
+            if step is not Next.CONTINUE:
                 return
-
-    def _may_publish(self, now):
-        """Return True unless the reliable subscribers are too far behind (flow control).
-
-        At most half the history depth of chunks may be unacknowledged: beyond that a slow
-        reliable subscriber would lose chunks pushed out of the writer's history, so the node
-        waits (and falls behind, reported) instead.
-        """
-        if self._acked():
-            self._outstanding = 0
-        elif self._outstanding >= self._ahead:
-            self._waits += 1
-            if self._wait_since is None:
-                self._wait_since = now
-            return False
-        self._wait_since = None
-        self._outstanding += 1
-        return True
 
     def _step(self):
-        """Apply pending changes, simulate and publish one chunk; False after a failure."""
-        if self._applicable():
+        """Apply pending changes, simulate and publish one chunk.
+
+        Returns the time spent integrating, s, or None after a failure.
+        """
+        if self._changes.applicable():
             self._apply_pending()
         t0 = time.perf_counter()
         try:
             chunk = self._sim.advance()
         except IntegrationError as exc:
             self._fail(str(exc))
-            return False
-        self._compute += time.perf_counter() - t0
+            return None
+        compute = time.perf_counter() - t0
         lines = [self._sim.config.sensors.encoder.lines_per_revolution] * 3
         for topic, msg in messages.chunk_messages(chunk, self._run_start_ns, self._frame,
                                                   lines):
             self._chunk_pubs[topic].publish(msg)
-        self._chunks += 1
         end_ns = self._run_start_ns + messages.sample_time_ns(
             chunk.first_sample_index + chunk.n, chunk.sample_rate)
         if self._js_pub is not None and chunk.t_end >= self._js_next:
@@ -553,7 +356,7 @@ class SimulatorNode(Node):
             msg = ClockMsg()
             msg.clock.sec, msg.clock.nanosec = divmod(end_ns, 10 ** 9)
             self._clock_pub.publish(msg)
-        return True
+        return compute
 
     def _publish_joint_state(self, chunk):
         msg = JointState()
@@ -573,123 +376,29 @@ class SimulatorNode(Node):
         self._publish_diagnostics()
 
     # -- diagnostics -------------------------------------------------------------------
-    def pace(self):
-        """Pacing statistics since the last diagnostics message.
-
-        Returns
-        -------
-        dict
-            ``target_real_time_factor``, ``achieved_real_time_factor`` (simulated s
-            published per wall s over the window), ``lag`` (s of simulated time behind
-            the schedule), ``late_chunks`` (published more than one chunk late, total),
-            ``max_lateness`` (s, total), ``chunks``, ``sample_index``,
-            ``compute_real_time_factor`` (simulated s per s spent integrating),
-            ``flow_control_waits`` (ticks that waited for acknowledgements).
-        """
-        now = time.monotonic_ns()
-        published = self._sim.sample_index / self._sim.sample_rate
-        w0, s0, _ = self._diag_last
-        wall = (now - w0) * 1e-9
-        lag = (max(0.0, self._due(now) - published) if self._rtf > 0 and self._started
-               else 0.0)
-        return {
-            "target_real_time_factor": self._rtf,
-            "achieved_real_time_factor": (published - s0) / wall if wall > 0 else 0.0,
-            "lag": lag, "late_chunks": self._late, "max_lateness": self._max_late,
-            "chunks": self._chunks, "sample_index": self._sim.sample_index,
-            "compute_real_time_factor": (published / self._compute if self._compute > 0
-                                         else float("nan")),
-            "flow_control_waits": self._waits,
-        }
-
     def _publish_diagnostics(self):
-        p = self.pace()
         now = time.monotonic_ns()
-        chunk = self._chunk_samples() / self._sim.sample_rate
+        index = self._sim.sample_index
         if self._failed:
-            level, text = DiagnosticStatus.ERROR, "stopped: integration failed"
-        elif not self._started:
-            count = self._chunk_pubs[messages.ACCEL_TOPIC].get_subscription_count()
-            level = DiagnosticStatus.OK
-            text = f"waiting for subscribers: {count} of {self._wait_for_subscribers}"
-        elif self._wait_since is not None and now - self._wait_since > 1e9:
-            level = DiagnosticStatus.WARN
-            text = (f"stalled for {(now - self._wait_since) * 1e-9:.1f} s: a reliable "
-                    f"subscriber has not acknowledged {self._outstanding} chunks (no chunk "
-                    f"is dropped for it; lag {p['lag']:.3f} s): it is slow or frozen, or "
-                    f"the DDS heartbeats are slow (see simulator_node.configure_dds)")
-        elif p["lag"] > chunk:
-            level = DiagnosticStatus.WARN
-            text = (f"behind real time by {p['lag']:.3f} s ({p['lag'] / chunk:.1f} "
-                    f"chunks): achieved x{p['achieved_real_time_factor']:.3f} of "
-                    f"x{self._rtf:g}, {self._late} chunks late")
-        elif self._late > self._diag_last[2]:
-            level = DiagnosticStatus.WARN
-            text = (f"{self._late - self._diag_last[2]} chunks published more than one "
-                    f"chunk late in the last {(now - self._diag_last[0]) * 1e-9:.1f} s "
-                    f"(max {self._max_late:.3f} s)")
+            level, text = "ERROR", "stopped: integration failed"
+        elif not self._pacer.started:
+            level = "OK"
+            text = (f"waiting for subscribers: {self._subscribers()} of "
+                    f"{self._wait_for_subscribers}")
         else:
-            level = DiagnosticStatus.OK
-            text = (f"as fast as subscribers allow: x{p['achieved_real_time_factor']:.2f}"
-                    if self._rtf <= 0 else
-                    f"on time: x{p['achieved_real_time_factor']:.3f} of x{self._rtf:g}")
-        pace = DiagnosticStatus(level=level, name=f"{self.get_name()}: pace",
-                                message=text, hardware_id="gearbox simulator",
-                                values=key_values(p))
+            level, text = self._pacer.condition(now, index, self._chunk_samples())
         health = self._sim.health()
         ok = health.get("finite", True) and not self._failed
-        flat = {}
-        for k, v in health.items():
-            if isinstance(v, (list, tuple)):
-                for i, x in enumerate(v):
-                    flat[f"{k}[{i}]"] = x
-            else:
-                flat[k] = v
-        integ = DiagnosticStatus(
-            level=DiagnosticStatus.OK if ok else DiagnosticStatus.ERROR,
-            name=f"{self.get_name()}: integration",
-            message="state finite" if ok else (self._failed or "non-finite state"),
-            hardware_id="gearbox simulator", values=key_values(flat))
-        msg = DiagnosticArray(status=[pace, integ])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(msg)
-        self._diag_last = (now, self._sim.sample_index / self._sim.sample_rate, self._late)
-
-
-def configure_dds(environ=None):
-    """Use :data:`FASTDDS_PROFILE` for this process unless the user chose a DDS profile.
-
-    Call before ``rclpy.init`` (``main`` does; a process composing :class:`SimulatorNode`
-    should too). Does nothing for another RMW than Fast DDS or when
-    ``FASTRTPS_DEFAULT_PROFILES_FILE`` / ``FASTDDS_DEFAULT_PROFILES_FILE`` is set.
-
-    Parameters
-    ----------
-    environ : dict, optional
-        Environment to change (default ``os.environ``).
-
-    Returns
-    -------
-    pathlib.Path or None
-        The profile file now in use, or None if nothing was changed.
-    """
-    env = os.environ if environ is None else environ
-    if env.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp") != "rmw_fastrtps_cpp":
-        return None
-    if env.get("FASTRTPS_DEFAULT_PROFILES_FILE") or env.get("FASTDDS_DEFAULT_PROFILES_FILE"):
-        return None
-    cache = Path(env.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gearbox"
-    path = cache / "fastdds-simulator.xml"
-    try:
-        if not path.is_file() or path.read_text() != FASTDDS_PROFILE:
-            cache.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(FASTDDS_PROFILE)
-            tmp.replace(path)
-    except OSError:
-        return None               # read-only home: default heartbeats (slower at rtf 0)
-    env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(path)
-    return path
+        name = self.get_name()
+        self._diag_pub.publish(status.diagnostic_array([
+            status.diagnostic_status(f"{name}: pace", level, text, HARDWARE_ID,
+                                     self._pacer.statistics(now, index)),
+            status.diagnostic_status(
+                f"{name}: integration", "OK" if ok else "ERROR",
+                "state finite" if ok else (self._failed or "non-finite state"), HARDWARE_ID,
+                status.expand_sequences(health)),
+        ], self.get_clock()))
+        self._pacer.reported(now, index)
 
 
 def _add_arguments(parser):
@@ -716,9 +425,8 @@ def main(argv=None, **node_kwargs):
     if args.config:
         overrides.append(Parameter("config_file", value=args.config))
     configure_dds()
-    return lifecycle.run_node(
-        NODE_NAME, lambda: SimulatorNode(parameter_overrides=overrides, **node_kwargs),
-        ros_args)
+    return lifecycle.run(NODE_NAME, ros_args,
+                         lambda: SimulatorNode(parameter_overrides=overrides, **node_kwargs))
 
 
 if __name__ == "__main__":

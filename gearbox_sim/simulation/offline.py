@@ -35,7 +35,7 @@ def simulate_to_bag(config, duration, out, run_start_ns=0, progress=None):
     from gearbox_sim.interfaces import messages
     from gearbox_sim.bag import BagWriter
     from gearbox_sim.simulation.driver import Simulation
-    from gearbox_sim.nodes.simulator import scenario_truth
+    from gearbox_sim.simulation.truth import scenario_truth
 
     if not (duration > 0 and duration < 1e7):
         raise ConfigError(f"duration {duration!r}: must be > 0 s")

@@ -1,0 +1,133 @@
+"""Live configuration changes of a running simulation: accepted between chunks, applied at one.
+
+:class:`LiveChanges` validates a change against the whole configuration, keeps the accepted
+result pending and says when it can be applied: at the next chunk boundary, or, when it needs
+new mesh tables, at the first boundary after :class:`TablePrefetcher` built them on a worker
+thread (building them on the caller's thread would stall a paced stream; the times are in
+``docs/simulator-node.md``).
+"""
+
+import threading
+
+from gearbox_sim.errors import ConfigError
+from gearbox_sim.simulation.driver import LIVE_PARAMETERS, TABLE_PARAMETERS, changed_parameters
+
+
+class TablePrefetcher:
+    """Mesh tables of a pending configuration, built on a worker thread.
+
+    The owner asks for them when it accepts a change (:meth:`prefetch`), keeps streaming the
+    old configuration until they are :meth:`ready`, and the Simulation's ``mesh_builder``
+    (this object) then returns them at once. Only the newest request is kept.
+
+    Parameters
+    ----------
+    builder : callable
+        ``config -> (MeshTable, MeshTable)``, default ``gearbox_sim.model.mesh.build_mesh_tables``.
+    """
+
+    def __init__(self, builder=None):
+        if builder is None:
+            from gearbox_sim.model.mesh import build_mesh_tables as builder
+        self._builder = builder
+        self._lock = threading.Lock()
+        self._config = None
+        self._result = None            # (tables, exception) once built
+        self._done = threading.Event()
+
+    def prefetch(self, config):
+        """Start building the tables of ``config`` in the background."""
+        done = threading.Event()
+        with self._lock:
+            self._config, self._result, self._done = config, None, done
+
+        def work():
+            try:
+                result = (self._builder(config), None)
+            except Exception as exc:   # re-raised on the caller's thread by __call__
+                result = (None, exc)
+            with self._lock:
+                if self._config is config:
+                    self._result = result
+            done.set()
+        threading.Thread(target=work, name="mesh-tables", daemon=True).start()
+
+    def ready(self, config):
+        """Return True unless the tables of ``config`` are still being built."""
+        with self._lock:
+            return self._config is not config or self._done.is_set()
+
+    def __call__(self, config):
+        """Return the tables of ``config``: the prefetched ones, or built now."""
+        with self._lock:
+            if self._config is config and self._result is not None:
+                (tables, exc), self._config, self._result = self._result, None, None
+                if exc is not None:
+                    raise exc
+                return tables
+        return self._builder(config)
+
+
+class LiveChanges:
+    """The accepted, not yet applied, configuration of a running simulation.
+
+    Parameters
+    ----------
+    tables : TablePrefetcher or None
+        Builds the mesh tables of a pending change ahead; None when the simulation builds its
+        own (the change is then applicable at once).
+
+    Attributes
+    ----------
+    pending : GearboxConfig or None
+        The configuration to apply at the next boundary, with every accepted change.
+    """
+
+    def __init__(self, tables=None):
+        self._tables = tables
+        self.pending = None
+
+    def accept(self, current, changes):
+        """Validate ``changes`` on top of the pending (or ``current``) configuration; keep it.
+
+        Parameters
+        ----------
+        current : GearboxConfig
+            The configuration in force.
+        changes : dict
+            Dotted name -> plain value.
+
+        Returns
+        -------
+        GearboxConfig
+            The new pending configuration.
+
+        Raises
+        ------
+        ConfigError
+            The configuration's reason, or the parameters that cannot change while running;
+            nothing is kept then.
+        """
+        new = (self.pending or current).replace(changes)
+        changed = changed_parameters(current, new)
+        frozen = [k for k in changed if not k.startswith(LIVE_PARAMETERS)]
+        if frozen:
+            raise ConfigError(f"cannot change {', '.join(frozen)} while running")
+        if self._tables is not None and any(k.startswith(TABLE_PARAMETERS) for k in changed):
+            self._tables.prefetch(new)
+        self.pending = new
+        return new
+
+    def applicable(self):
+        """Return True if a pending change can be applied at the next chunk boundary."""
+        return self.pending is not None and (self._tables is None
+                                             or self._tables.ready(self.pending))
+
+    def next_config(self, current):
+        """Return the configuration the next chunk runs with (its ``samples_per_chunk``)."""
+        return self.pending if self.applicable() else current
+
+    def take(self):
+        """Return the pending configuration and forget it (it is being applied)."""
+        new, self.pending = self.pending, None
+        return new

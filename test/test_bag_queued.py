@@ -1,0 +1,137 @@
+"""The recorder's queued bag writer (gearbox_sim.bag.queued), without a node or DDS.
+
+Messages are put from the test's thread and written on the writer's own; a slow disk makes
+the bounded queue drop (counted), a write error stops the writing with the rest counted as
+lost, and a ground-truth scenario becomes MCAP metadata.
+"""
+
+import threading
+import time
+
+import pytest
+
+from gearbox_sim import bag
+from gearbox_sim.bag.queued import QueuedWriter
+from gearbox_sim.errors import BagError
+
+INT32 = "std_msgs/msg/Int32"
+T0 = 1_700_000_000 * 10**9
+
+
+def int32(k):
+    return b"\x00\x01\x00\x00" + int(k).to_bytes(4, "little")
+
+
+class FakeWriter:
+    """A BagWriter stand-in that waits on a gate per write, or fails at a given write."""
+
+    def __init__(self, fail_at=None):
+        self.path = "/fake/bag"
+        self.custom_data = {}
+        self.topics = {}
+        self.rows, self.closed, self.fail_at = [], False, fail_at
+        self.gate = threading.Event()
+
+    def add_topic(self, name, type_name, offered):
+        self.topics[name] = (type_name, offered)
+
+    def write(self, topic, data, t_ns):
+        if self.fail_at is not None and len(self.rows) == self.fail_at:
+            raise BagError("disk full while writing the bag /fake/bag (test)")
+        self.gate.wait(10)
+        self.rows.append((topic, data, t_ns))
+
+    def flush(self):
+        pass
+
+    def close(self):
+        self.closed = True
+
+
+def test_messages_are_written_in_order_into_a_readable_bag(tmp_path):
+    q = QueuedWriter(bag.BagWriter(tmp_path / "bag"), 100, 1 << 20, 0.05)
+    q.add_topic("/x", INT32, [bag.qos_profile()])
+    for k in range(50):
+        assert q.put("/x", int32(k), T0 + k)
+    q.close()
+    q.close()                                       # idempotent
+    assert q.written["/x"] == 50 and q.bytes_written == 50 * 8 and q.error is None
+    got = list(bag.read_messages(tmp_path / "bag"))
+    assert [m.data for m in got] == [int32(k) for k in range(50)]
+    assert [m.log_time_ns for m in got] == [T0 + k for k in range(50)]
+    lines = q.summary({"/x": 50}, 1.0)
+    assert lines[0].startswith(f"bag {tmp_path / 'bag'}: 50 messages")
+    assert lines[0].endswith("on 1 topics")
+    assert lines[1] == "  /x: 50 written of 50 received"
+
+
+@pytest.mark.parametrize("bound", ["messages", "bytes"])
+def test_a_full_queue_drops_and_counts(bound):
+    w = FakeWriter()
+    q = (QueuedWriter(w, 5, 1 << 20, 0.05) if bound == "messages"
+         else QueuedWriter(w, 1000, 5 * 8, 0.05))
+    results = [q.put("/x", int32(k), k) for k in range(40)]
+    # the writer thread holds at most one message out of the queue (waiting on the gate)
+    assert results[:5] == [True] * 5 and results.count(True) <= 6
+    assert q.dropped["/x"] == results.count(False) >= 34
+    assert q.queued_messages <= 5 and q.queued_bytes <= 5 * 8
+    w.gate.set()
+    q.close()
+    assert q.written["/x"] == results.count(True)
+    assert w.custom_data["dropped_messages"] == str(q.dropped["/x"])
+    kept = [int.from_bytes(d[4:], "little") for _, d, _ in w.rows]
+    assert kept == sorted(kept)
+    assert f"{q.dropped['/x']} DROPPED (queue full)" in q.summary({"/x": 40}, 1.0)[1]
+
+
+def test_a_write_error_stops_writing_and_the_rest_is_lost():
+    w = FakeWriter(fail_at=3)
+    w.gate.set()
+    q = QueuedWriter(w, 100, 1 << 20, 0.05)
+    for k in range(10):
+        q.put("/x", int32(k), k)
+    deadline = time.monotonic() + 10
+    while q.error is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert isinstance(q.error, BagError) and "disk full" in str(q.error)
+    q.close()
+    assert w.closed                                  # the bag is finished in place
+    assert q.written["/x"] == 3 and q.lost["/x"] == 7
+    lines = q.summary({"/x": 10}, 1.0)
+    assert "7 not written (write error)" in lines[1]
+    assert lines[-1].startswith("  stopped by an error: disk full")
+
+
+def test_an_unexpected_writer_failure_is_an_error_too():
+    class Broken(FakeWriter):
+        def write(self, topic, data, t_ns):
+            raise ValueError("boom")
+
+    q = QueuedWriter(Broken(), 100, 1 << 20, 0.05)
+    q.put("/x", int32(0), 0)
+    q.close()
+    assert isinstance(q.error, BagError) and "bag writer failed on /x" in str(q.error)
+
+
+def test_the_scenario_is_stored_as_metadata(tmp_path):
+    pytest.importorskip("rclpy")
+    from rclpy.serialization import serialize_message
+
+    from gearbox_sim.interfaces import messages
+
+    msg = messages.scenario_message(
+        {"name": "crack", "crack_gear": 1, "crack_tooth": 11, "crack_length": 0.005,
+         "sample_rate": 50000.0, "config_yaml": "simulator:\n  ros__parameters: {}\n"},
+        T0, revision=2, changes=["crack.length=0.005"])
+    w = bag.BagWriter(tmp_path / "bag")
+    q = QueuedWriter(w, 100, 1 << 20, 0.05)
+    q.add_topic(messages.SCENARIO_TOPIC, messages.TOPICS[messages.SCENARIO_TOPIC],
+                [bag.qos_profile(durability="transient_local")])
+    q.put(messages.SCENARIO_TOPIC, serialize_message(msg), T0)
+    q.close()
+    meta = bag.read_metadata(tmp_path / "bag")
+    assert meta["scenario"]["name"] == "crack" and meta["scenario"]["crack_tooth"] == "11"
+    assert meta["scenario"]["changes"] == "crack.length=0.005"
+    assert meta["scenario"]["stamp_ns"] == str(T0)
+    assert meta["config"] == {"revision": "2", "yaml": msg.config_yaml}
+    assert (w.custom_data["scenario"], w.custom_data["scenario_revision"]) == ("crack", "2")
