@@ -30,7 +30,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.task import Future
 
-from gearbox_sim.bag.playback import Playback, bag_topics
+from gearbox_sim.bag.playback import Playback, add_arguments, bag_topics
 from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import ros_types
 from gearbox_sim.ros import lifecycle
@@ -207,23 +207,6 @@ class ReplayNode(Node):
         msg = self._clock_msg()
         msg.clock.sec, msg.clock.nanosec = t // 10**9, t % 10**9
         self._clock_pub.publish(msg)
-
-
-def add_arguments(parser):
-    """Add the options of the ``replay`` executable (also those of ``gearbox play``)."""
-    parser.add_argument("bag", nargs="?", help="bag folder or .mcap file (or -p bag:=...)")
-    parser.add_argument("-r", "--rate", type=float, help="rate factor (default 1)")
-    parser.add_argument("-l", "--loop", action="store_true", default=None,
-                        help="start again at the end")
-    parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
-    parser.add_argument("--remap", nargs="+", metavar="FROM:=TO",
-                        help="publish bag topic FROM on TO")
-    parser.add_argument("--start-offset", type=float, metavar="S",
-                        help="start this many seconds into the bag")
-    parser.add_argument("--clock", action="store_true", default=None,
-                        help="publish /clock with the bag time (for use_sim_time nodes)")
-    parser.add_argument("--wait-for-subscribers", type=float, metavar="S",
-                        help="wait up to S seconds for a subscriber on every topic")
 
 
 def overrides(args):
