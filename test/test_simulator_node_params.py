@@ -56,14 +56,18 @@ def _nudge(value, up):
 
 
 def test_descriptor_ranges_no_narrower_than_the_config():
-    """Just outside each descriptor bound the configuration refuses the value too, naming it."""
+    """Just outside each bound (of a scalar, or of a list's first element) the configuration
+    refuses the value too, naming it."""
     config = load_config()
     checked = 0
     for spec in node_params.config_specs(config):
         if spec.lower is None:
             continue
         for bound, up in ((spec.lower, False), (spec.upper, True)):
-            value = _nudge(type(spec.default)(bound), up)
+            if isinstance(spec.default, list):
+                value = [_nudge(type(spec.default[0])(bound), up), *spec.default[1:]]
+            else:
+                value = _nudge(type(spec.default)(bound), up)
             with pytest.raises(ConfigError, match=spec.name.replace(".", r"\.")):
                 config.replace({spec.name: value})
             checked += 1

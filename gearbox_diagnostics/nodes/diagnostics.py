@@ -58,11 +58,9 @@ parameters: see config/diagnostics.yaml (--ros-args --params-file config/diagnos
 """
 
 #: threshold defaults: indicator -> (kind, warn, error); the rest are reported, not judged.
-#: Calibrated on the simulator (60 s, 50-revolution averages, docs/diagnostics-node.md):
-#: healthy accelerometer FM4 <= 5.0, M6A <= 46, M8A <= 540, NA4 / baseline <= 1.31 (also with
-#: 20 um errors); 5 mm crack FM4 36, M6A 2100, M8A 1.4e5, NA4 / healthy baseline 11 (b1_x).
-#: NB4 is off: on healthy averages its ratio to the baseline ranged 0.04-9.6 (its denominator,
-#: the envelope variance, is nearly zero for a steady mesh), so no limit separates faults.
+#: Calibrated on the simulator's healthy and 5 mm crack runs (the values they separate are in
+#: docs/diagnostics-node.md). NB4 is off: its denominator, the envelope variance, is nearly
+#: zero for a steady mesh, so its ratio to the baseline spreads too widely for any limit.
 DEFAULT_RULES = {
     "fm4": ("absolute", 6.0, 12.0),
     "m6a": ("absolute", 60.0, 300.0),
@@ -72,98 +70,93 @@ DEFAULT_RULES = {
     "nb4": ("off", 3.0, 6.0),
 }
 
-#: embedded defaults, the same as config/diagnostics.yaml (the node works without the file)
-DEFAULTS = {
-    "n_average": 50,
-    "mode": "block",
-    "hop": 0,
-    "period_tolerance": 0.25,
-    "causal": False,
-    "tooth_offset": 0.0,
-    "gears.teeth": [23, 45, 25, 47],
-    "gears.shafts": ["input", "intermediate", "intermediate", "output"],
-    "gears.meshes": [1, 1, 2, 2],
-    "gears.tooth_offsets": [round(g.tooth_offset, 6) for g in DEFAULT_GEARS],
-    "channels.gear1": ["input_velocity", "b1_x", "b2_x"],
-    "channels.gear2": ["intermediate_velocity", "b3_x", "b4_x"],
-    "channels.gear3": ["intermediate_velocity", "b3_x", "b4_x"],
-    "channels.gear4": ["output_velocity", "b5_x", "b6_x"],
-    "absolute_channels": ["b*"],
-    "baseline.averages": 5,
-    "baseline.skip_averages": 1,
-    "baseline.file": "",
-    "baseline.save_file": "",
-    "steady_speed_tolerance": 0.02,
-    "input_timeout": 2.0,
-    "pulse_timeout": 2.0,
-    "stale_averages": 3.0,
-    "diagnostic_period": 1.0,
-    "waveform_period": 1.0,
-    "reorder.chunks": 4,
-    "reorder.timeout": 0.25,
-    "warn_throttle": 5.0,
-    "hardware_id": "gearbox",
-}
-for _name in INDICATORS:
-    _kind, _warn, _error = DEFAULT_RULES.get(_name, ("off", 1.0, 1.0))
-    DEFAULTS[f"thresholds.{_name}.kind"] = _kind
-    DEFAULTS[f"thresholds.{_name}.warn"] = _warn
-    DEFAULTS[f"thresholds.{_name}.error"] = _error
+_Spec = node_params.ParameterSpec
 
-#: name -> (description, (low, high) or None, read_only)
-_DESCRIPTIONS = {
-    "n_average": ("revolutions per synchronous average N", (1, 100000), True),
-    "mode": ("averaging mode: block (non-overlapping averages) or sliding", None, True),
-    "hop": ("sliding mode: revolutions between results (0 = n_average)", (0, 100000), True),
-    "period_tolerance": ("relative deviation of a pulse interval from the expected period "
-                         "beyond which it counts as a missing / extra pulse", (0.01, 0.99),
-                         True),
-    "causal": ("angle map from past pulses only: a revolution is resampled as soon as its "
-               "closing pulse is in (one revolution sooner, slightly less accurate under "
-               "speed changes)", None, True),
-    "tooth_offset": ("tooth-numbering offset, tooth pitches (tooth 1 enters mesh at the "
-                     "shaft's tachometer pulse)", (-100.0, 100.0), True),
-    "gears.teeth": ("tooth count of each gear (gear i+1)", None, True),
-    "gears.shafts": ("shaft carrying each gear: input, intermediate or output", None, True),
-    "gears.meshes": ("mesh number (1 or 2) of each gear", None, True),
-    "gears.tooth_offsets": ("tooth-attribution offset of each gear, pitches: a driving "
-                            "pinion's root crack weakens the mesh most in its last pitch of "
-                            "contact, so its window is offset by contact ratio - 1 (see "
-                            "gearbox_diagnostics.pipeline.analysis.DEFAULT_GEARS)", None, True),
-    "absolute_channels": ("channel-name patterns (fnmatch) the absolute rules judge: the "
-                          "accelerometers, whose difference signal is noise-like (FM4 about 3 "
-                          "when healthy); a noise-free encoder has no such known value",
-                          None, True),
-    "baseline.skip_averages": ("first averages of each gear after the start and after every "
-                               "restart of the stream (the start transient): left out of the "
-                               "baselines, not judged by the baseline rules", (0, 1000), True),
-    "baseline.averages": ("averages per gear and channel the NA4 / NB4 baselines learn from",
-                          (1, 10000), True),
-    "baseline.file": ("YAML baseline file to load instead of learning (empty = learn)", None,
-                      True),
-    "baseline.save_file": ("write the learned baselines to this YAML file once learned "
-                           "(empty = do not)", None, True),
-    "steady_speed_tolerance": ("relative spread (max - min) / mean of the revolution periods "
-                               "of an average beyond which the speed counts as changing: the "
-                               "relative rules are then suspended and the baselines not fed",
-                               (0.0, 10.0), False),
-    "input_timeout": ("s of wall time without messages on an input topic after which the "
-                      "gears are STALE", (0.1, 3600.0), False),
-    "pulse_timeout": ("s of data without a tachometer pulse of a shaft after which its gears "
-                      "are STALE", (0.1, 3600.0), False),
-    "stale_averages": ("a gear is STALE when no average came for this many averaging periods "
-                       "of data", (1.0, 1000.0), False),
-    "diagnostic_period": ("s between /diagnostics publications (also after every result)",
-                          (0.05, 60.0), True),
-    "waveform_period": ("minimum s between two waveforms of a shaft on /gearbox/tsa/<shaft>",
-                        (0.0, 3600.0), False),
-    "reorder.chunks": ("complete chunks held while waiting for a missing earlier one",
-                       (0, 1000), False),
-    "reorder.timeout": ("s a complete chunk waits for a missing earlier one", (0.0, 60.0),
-                        False),
-    "warn_throttle": ("s between two warnings of the same kind", (0.0, 3600.0), False),
-    "hardware_id": ("hardware_id of the diagnostic statuses", None, True),
-}
+
+def _channels_spec(gear, default):
+    return _Spec(f"channels.gear{gear}", default,
+                 f"channels averaged for gear {gear}: <shaft>_velocity (encoder) or b<k>_x / "
+                 f"b<k>_y (bearing accelerometers)", read_only=True)
+
+
+def _threshold_specs(indicator):
+    kind, warn, error = DEFAULT_RULES.get(indicator, ("off", 1.0, 1.0))
+    p = f"thresholds.{indicator}"
+    return (
+        _Spec(f"{p}.kind", kind, f"rule of {indicator}: off, absolute (limits on the value) or "
+              f"relative (limits on value / learned baseline)",
+              choices=("off", "absolute", "relative")),
+        _Spec(f"{p}.warn", warn, f"{indicator}: WARN at value (or ratio to the baseline) >= "
+              f"this", 0.0, 1e12),
+        _Spec(f"{p}.error", error, f"{indicator}: ERROR at value (or ratio to the baseline) >= "
+              f"this", 0.0, 1e12))
+
+
+#: every parameter of the node: name, default, description, range, read-only flag;
+#: config/diagnostics.yaml holds the same defaults (the node works without the file)
+PARAMETERS = (
+    _Spec("n_average", 50, "revolutions per synchronous average N", 1, 100000, True),
+    _Spec("mode", "block", "averaging mode: block (non-overlapping averages) or sliding",
+          read_only=True, choices=("block", "sliding")),
+    _Spec("hop", 0, "sliding mode: revolutions between results (0 = n_average)", 0, 100000,
+          True),
+    _Spec("period_tolerance", 0.25, "relative deviation of a pulse interval from the expected "
+          "period beyond which it counts as a missing / extra pulse", 0.01, 0.99, True),
+    _Spec("causal", False, "angle map from past pulses only: a revolution is resampled as soon "
+          "as its closing pulse is in (one revolution sooner, slightly less accurate under "
+          "speed changes)", read_only=True),
+    _Spec("tooth_offset", 0.0, "tooth-numbering offset, tooth pitches (tooth 1 enters mesh at "
+          "the shaft's tachometer pulse)", -100.0, 100.0, True),
+    _Spec("gears.teeth", [23, 45, 25, 47], "tooth count of each gear (gear i+1)",
+          read_only=True),
+    _Spec("gears.shafts", ["input", "intermediate", "intermediate", "output"],
+          "shaft carrying each gear: input, intermediate or output", read_only=True),
+    _Spec("gears.meshes", [1, 1, 2, 2], "mesh number (1 or 2) of each gear", read_only=True),
+    _Spec("gears.tooth_offsets", [round(g.tooth_offset, 6) for g in DEFAULT_GEARS],
+          "tooth-attribution offset of each gear, pitches: a driving pinion's root crack "
+          "weakens the mesh most in its last pitch of contact, so its window is offset by "
+          "contact ratio - 1 (see gearbox_diagnostics.pipeline.analysis.DEFAULT_GEARS)",
+          read_only=True),
+    _channels_spec(1, ["input_velocity", "b1_x", "b2_x"]),
+    _channels_spec(2, ["intermediate_velocity", "b3_x", "b4_x"]),
+    _channels_spec(3, ["intermediate_velocity", "b3_x", "b4_x"]),
+    _channels_spec(4, ["output_velocity", "b5_x", "b6_x"]),
+    _Spec("absolute_channels", ["b*"], "channel-name patterns (fnmatch) the absolute rules "
+          "judge: the accelerometers, whose difference signal is noise-like (FM4 about 3 when "
+          "healthy); a noise-free encoder has no such known value", read_only=True),
+    _Spec("baseline.averages", 5, "averages per gear and channel the NA4 / NB4 baselines "
+          "learn from", 1, 10000, True),
+    _Spec("baseline.skip_averages", 1, "first averages of each gear after the start and after "
+          "every restart of the stream (the start transient): left out of the baselines, not "
+          "judged by the baseline rules", 0, 1000, True),
+    _Spec("baseline.file", "", "YAML baseline file to load instead of learning (empty = "
+          "learn)", read_only=True),
+    _Spec("baseline.save_file", "", "write the learned baselines to this YAML file once "
+          "learned (empty = do not)", read_only=True),
+    _Spec("steady_speed_tolerance", 0.02, "relative spread (max - min) / mean of the "
+          "revolution periods of an average beyond which the speed counts as changing: the "
+          "relative rules are then suspended and the baselines not fed", 0.0, 10.0),
+    _Spec("input_timeout", 2.0, "wall time without messages on an input topic after which "
+          "the gears are STALE", 0.1, 3600.0, unit="s"),
+    _Spec("pulse_timeout", 2.0, "time of data without a tachometer pulse of a shaft after "
+          "which its gears are STALE", 0.1, 3600.0, unit="s"),
+    _Spec("stale_averages", 3.0, "a gear is STALE when no average came for this many "
+          "averaging periods of data", 1.0, 1000.0),
+    _Spec("diagnostic_period", 1.0, "time between /diagnostics publications (also after "
+          "every result)", 0.05, 60.0, True, "s"),
+    _Spec("waveform_period", 1.0, "minimum time between two waveforms of a shaft on "
+          "/gearbox/tsa/<shaft>", 0.0, 3600.0, unit="s"),
+    _Spec("reorder.chunks", 4, "complete chunks held while waiting for a missing earlier one",
+          0, 1000),
+    _Spec("reorder.timeout", 0.25, "time a complete chunk waits for a missing earlier one",
+          0.0, 60.0, unit="s"),
+    _Spec("warn_throttle", 5.0, "time between two warnings of the same kind", 0.0, 3600.0,
+          unit="s"),
+    _Spec("hardware_id", "gearbox", "hardware_id of the diagnostic statuses", read_only=True),
+    *(spec for name in INDICATORS for spec in _threshold_specs(name)),
+)
+#: name -> default of every parameter
+DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}
 
 
 def parameter_specs():
@@ -174,30 +167,13 @@ def parameter_specs():
     list of gearbox_sim.ros.node_params.ParameterSpec
         Name, default (:data:`DEFAULTS`), description, range, read-only flag.
     """
-    out = []
-    for name, default in DEFAULTS.items():
-        if name.startswith("channels."):
-            continue
-        if name.startswith("thresholds."):
-            ind, what = name.split(".")[1:]
-            desc = {"kind": f"rule of {ind}: off, absolute (limits on the value) or relative "
-                            f"(limits on value / learned baseline)",
-                    "warn": f"{ind}: WARN at value (or ratio to the baseline) >= this",
-                    "error": f"{ind}: ERROR at value (or ratio to the baseline) >= this"}[what]
-            rng, ro = ((None, None) if what == "kind" else (0.0, 1e12)), False
-        else:
-            desc, rng, ro = _DESCRIPTIONS[name]
-            rng = rng or (None, None)
-        out.append(node_params.ParameterSpec(name, default, desc, rng[0], rng[1], ro))
-    return out
+    return [spec for spec in PARAMETERS if not spec.name.startswith("channels.")]
 
 
 def channel_specs(n_gears):
     """Specs of the ``channels.gear<i>`` parameters of ``n_gears`` gears."""
-    return [node_params.ParameterSpec(
-        f"channels.gear{i}", DEFAULTS.get(f"channels.gear{i}", ["input_velocity"]),
-        f"channels averaged for gear {i}: <shaft>_velocity (encoder) or b<k>_x / b<k>_y "
-        f"(bearing accelerometers)", read_only=True) for i in range(1, n_gears + 1)]
+    return [_channels_spec(i, DEFAULTS.get(f"channels.gear{i}", ["input_velocity"]))
+            for i in range(1, n_gears + 1)]
 
 
 class DiagnosticsNode(Node):

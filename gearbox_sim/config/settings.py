@@ -2,11 +2,15 @@
 
 Every parameter of the simulator lives in one :class:`GearboxConfig`, made of one frozen
 dataclass per YAML section (``gears``, ``material``, ``crack``, ``friction``, ``errors``,
-``dynamics``, ``operating``, ``sensors``, ``simulation``, ``scenario``). Values are checked when
-the object is built; every mistake raises :class:`~gearbox_sim.errors.ConfigError` naming the
-dotted parameter, the value and the allowed range, e.g.::
+``dynamics``, ``operating``, ``sensors``, ``simulation``, ``scenario``). The fields of each
+section, their defaults and their ranges come from :data:`gearbox_sim.config.schema.SCHEMA`
+(``config.dynamics.bearing_stiffness`` is the entry ``dynamics.bearing_stiffness``); the checks
+that relate several values (tooth geometry, crack depth, time grid) are the code of this
+module. Values are checked when the object is built; every mistake raises
+:class:`~gearbox_sim.errors.ConfigError` naming the dotted parameter, the value and the allowed
+range, e.g.::
 
-    gears.module = 6.0: must be in [0.0001, 0.1] m (SI units: a 6 mm module is 0.006)
+    gears.module = 6.0: must be in (0.0001, 0.1] m (SI units: a 6 mm module is 0.006)
 
 The defaults are the seed paper's gearbox (teeth 23/45/25/47, module 6 mm, 20 deg, steel); the
 embedded ``config/gearbox.yaml`` repeats them with the source of every value as a comment.
@@ -31,197 +35,109 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 import yaml
 
-from gearbox_sim.model import geometry
+from gearbox_sim.config import schema
+from gearbox_sim.config.schema import fmt as _fmt
 from gearbox_sim.errors import ConfigError
+from gearbox_sim.model import geometry
 
 #: name of the node whose ``ros__parameters`` a ROS-form YAML file holds
 NODE_NAME = "simulator"
-#: friction models implemented by :mod:`gearbox_sim.model.friction`
-FRICTION_MODELS = ("smoothed-coulomb", "coulomb")
+
+#: dotted section path -> its dataclass, filled by :func:`_section`
+_CLASSES = {}
 
 
-# ---------------------------------------------------------------------------------------------
-# value checks: each raises ConfigError with the dotted name, the value and the allowed range
+def _section(path):
+    """Make a frozen dataclass of the schema's entries under ``path``.
 
-def _fmt(value):
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    return repr(value)
-
-
-def _number(path, value):
-    """Coerce to float; YAML 1.1 reads ``5e8`` (no dot) as a string, so accept numeric text."""
-    if isinstance(value, bool):
-        raise ConfigError(f"{path} = {value!r}: must be a number, not a boolean")
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            raise ConfigError(f"{path} = {value!r}: must be a number") from None
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{path} = {value!r}: must be a number") from None
-    if not math.isfinite(out):
-        raise ConfigError(f"{path} = {value!r}: must be a finite number")
-    return out
-
-
-def _integer(path, value):
-    if isinstance(value, bool):
-        raise ConfigError(f"{path} = {value!r}: must be an integer, not a boolean")
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            raise ConfigError(f"{path} = {value!r}: must be an integer") from None
-    if isinstance(value, float):
-        if not value.is_integer():
-            raise ConfigError(f"{path} = {value!r}: must be an integer")
-        value = int(value)
-    if not isinstance(value, (int, np.integer)):
-        raise ConfigError(f"{path} = {value!r}: must be an integer")
-    return int(value)
-
-
-def _boolean(path, value):
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, str) and value.lower() in ("true", "false"):
-        return value.lower() == "true"
-    raise ConfigError(f"{path} = {value!r}: must be true or false")
-
-
-def _in_range(path, value, lo, hi, unit="", lo_open=False, hi_open=False, hint=""):
-    below = value <= lo if lo_open else value < lo
-    above = value >= hi if hi_open else value > hi
-    if below or above:
-        left = "(" if lo_open else "["
-        right = ")" if hi_open else "]"
-        unit = f" {unit}" if unit else ""
-        hint = f" ({hint})" if hint else ""
-        raise ConfigError(f"{path} = {_fmt(value)}: must be in {left}{_fmt(lo)}, {_fmt(hi)}{right}"
-                          f"{unit}{hint}")
-    return value
-
-
-def _real(path, value, lo, hi, unit="", lo_open=False, hi_open=False, hint=""):
-    return _in_range(path, _number(path, value), lo, hi, unit, lo_open, hi_open, hint)
-
-
-def _int_in(path, value, lo, hi, unit=""):
-    return _in_range(path, _integer(path, value), lo, hi, unit)
-
-
-def _vector(path, value, n, check):
-    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
-        raise ConfigError(f"{path} = {value!r}: must be a list of {n} values")
-    if len(value) != n:
-        raise ConfigError(f"{path} = {list(value)!r}: must be a list of {n} values, "
-                          f"got {len(value)}")
-    return tuple(check(f"{path}[{i}]", v) for i, v in enumerate(value))
-
-
-def _per_gear(path, value, check, default):
-    """Check three harmonics per gear: ``{gear1: [a, b, c], ...}`` or ``[[a, b, c], ...]``.
-
-    Gears missing from the mapping take their ``default`` row.
+    The class body holds the docstring, derived properties and the cross-field checks:
+    ``_narrow(name, done)`` may return a bound (keywords of :func:`schema.check`) for a field
+    that depends on the fields checked before it (``done``), and ``_check(values)`` checks the
+    validated values together. Sub-sections (``sensors.encoder``) must be defined first.
     """
-    if isinstance(value, dict):
-        keys = {f"gear{i}" for i in range(1, 5)}
-        unknown = set(value) - keys
-        if unknown:
-            raise ConfigError(f"{path}: unknown key(s) {sorted(unknown)}; expected gear1..gear4")
-        rows = [value.get(f"gear{i}", default[i - 1]) for i in range(1, 5)]
-    else:
-        rows = value
-        if isinstance(rows, (str, bytes)) or not hasattr(rows, "__len__") or len(rows) != 4:
-            raise ConfigError(f"{path} = {value!r}: must map gear1..gear4 to 3 values each")
-    return tuple(_vector(f"{path}.gear{i + 1}", row, 3, check) for i, row in enumerate(rows))
+    def make(cls):
+        members = schema.section(path)
+        cls.__annotations__ = {}
+        for name, entry in members.items():
+            if entry is None:
+                sub = _CLASSES[f"{path}.{name}"]
+                cls.__annotations__[name] = sub
+                setattr(cls, name, field(default_factory=sub))
+            else:
+                cls.__annotations__[name] = tuple if entry.shape != schema.SCALAR else entry.kind
+                setattr(cls, name, entry.default)
+        cls.__doc__ = cls.__doc__.rstrip() + _attributes(path, members)
+
+        def __post_init__(self):
+            values = {}
+            for name, entry in members.items():
+                value = getattr(self, name)
+                if entry is None:
+                    values[name] = _subsection(f"{path}.{name}", _CLASSES[f"{path}.{name}"],
+                                               value)
+                else:
+                    values[name] = schema.check(f"{path}.{name}", value,
+                                                **self._narrow(name, values))
+            self._check(values)
+            for name, value in values.items():
+                object.__setattr__(self, name, value)
+        cls.__post_init__ = __post_init__
+        cls._narrow = getattr(cls, "_narrow", lambda self, name, done: {})
+        cls._check = getattr(cls, "_check", lambda self, values: None)
+        _CLASSES[path] = dataclass(frozen=True)(cls)
+        return _CLASSES[path]
+    return make
 
 
-def _section(cls):
-    """Make ``cls`` a frozen dataclass whose ``_validate`` runs after construction."""
-    def __post_init__(self):
-        for name, val in self._validate().items():
-            object.__setattr__(self, name, val)
-    cls.__post_init__ = __post_init__
-    return dataclass(frozen=True)(cls)
+def _attributes(path, members):
+    """Return the numpydoc ``Attributes`` section of a section class, from the schema."""
+    lines = ["", "", "    Attributes", "    ----------"]
+    for name, entry in members.items():
+        if entry is None:
+            lines += [f"    {name} : {_CLASSES[f'{path}.{name}'].__name__}"]
+            continue
+        shapes = {schema.PER_GEAR: "tuple of 4 {}",
+                  schema.PER_GEAR_HARMONICS: "tuple of 4 tuples of 3 {}"}
+        kind = shapes.get(entry.shape, "{}").format(entry.kind.__name__)
+        allowed = schema.range_text(entry)
+        lines += [f"    {name} : {kind}",
+                  f"        {entry.description[0].upper()}{entry.description[1:]}; "
+                  f"{entry.unit or 'dimensionless'}{', ' + allowed if allowed else ''}."]
+    return "\n".join(lines) + "\n    "
 
 
 # ---------------------------------------------------------------------------------------------
 # sections
 
-@_section
+@_section("gears")
 class GearsConfig:
-    """Gear geometry of the four gears (1 input pinion, 2 and 3 intermediate, 4 output wheel).
-
-    Attributes
-    ----------
-    teeth : tuple of 4 int
-        Tooth numbers ``Z``.
-    module : float
-        Module, m.
-    pressure_angle_deg : float
-        Reference pressure angle, deg (converted to rad by :attr:`pressure_angle`).
-    face_width : float
-        Face width, m (all gears).
-    addendum_coefficient, dedendum_coefficient, root_fillet_coefficient : float
-        Basic rack ``h_a*``, ``h_f*``, ``rho_f*`` (in modules), -.
-    bore_diameter : tuple of 4 float
-        Bore (shaft) diameters, m.
-    profile_shift : tuple of 4 float
-        Profile shift coefficients ``x``, -.
-    """
-
-    teeth: tuple = (23, 45, 25, 47)
-    module: float = 0.006
-    pressure_angle_deg: float = 20.0
-    face_width: float = 0.030
-    addendum_coefficient: float = 1.0
-    dedendum_coefficient: float = 1.25
-    root_fillet_coefficient: float = 0.38
-    bore_diameter: tuple = (0.030, 0.040, 0.040, 0.050)
-    profile_shift: tuple = (0.0, 0.0, 0.0, 0.0)
+    """Gear geometry of the four gears (1 input pinion, 2 and 3 intermediate, 4 output wheel)."""
 
     @property
     def pressure_angle(self):
         """Reference pressure angle, rad."""
         return math.radians(self.pressure_angle_deg)
 
-    def _validate(self):
+    def _narrow(self, name, done):
+        if name == "dedendum_coefficient":
+            return {"lower": done["addendum_coefficient"], "lower_open": True,
+                    "hint": "must exceed the addendum coefficient to leave tip clearance"}
+        if name == "root_fillet_coefficient":
+            alpha = math.radians(done["pressure_angle_deg"])
+            # largest full-radius fillet of the basic rack, rounded up to 0.01 as ISO 53 does
+            clearance = done["dedendum_coefficient"] - done["addendum_coefficient"]
+            rho_max = math.ceil(100.0 * clearance / (1.0 - math.sin(alpha)) - 1e-9) / 100.0
+            return {"upper": rho_max,
+                    "hint": "largest fillet radius that fits the rack's tip clearance, "
+                            "(h_f* - h_a*) / (1 - sin alpha), rounded up to 0.01"}
+        return {}
+
+    def _check(self, out):
         p = "gears"
-        out = {
-            "teeth": _vector(f"{p}.teeth", self.teeth, 4,
-                             lambda n, v: _int_in(n, v, 6, 1000)),
-            "module": _real(f"{p}.module", self.module, 1e-4, 0.1, "m", lo_open=True,
-                            hint="SI units: a 6 mm module is 0.006"),
-            "pressure_angle_deg": _real(f"{p}.pressure_angle_deg", self.pressure_angle_deg,
-                                        10.0, 35.0, "deg"),
-            "face_width": _real(f"{p}.face_width", self.face_width, 0.0, 2.0, "m",
-                                lo_open=True, hint="SI units: 30 mm is 0.030"),
-            "addendum_coefficient": _real(f"{p}.addendum_coefficient",
-                                          self.addendum_coefficient, 0.0, 2.0, lo_open=True),
-            "profile_shift": _vector(f"{p}.profile_shift", self.profile_shift, 4,
-                                     lambda n, v: _real(n, v, -1.0, 1.0)),
-            "bore_diameter": _vector(f"{p}.bore_diameter", self.bore_diameter, 4,
-                                     lambda n, v: _real(n, v, 0.0, 10.0, "m", lo_open=True)),
-        }
         ha = out["addendum_coefficient"]
-        out["dedendum_coefficient"] = _real(
-            f"{p}.dedendum_coefficient", self.dedendum_coefficient, ha, 3.0, lo_open=True,
-            hint="must exceed the addendum coefficient to leave tip clearance")
         alpha = math.radians(out["pressure_angle_deg"])
-        # largest full-radius fillet of the basic rack, rounded up to 0.01 as ISO 53 does (0.38)
-        rho_max = math.ceil(100.0 * (out["dedendum_coefficient"] - ha)
-                            / (1.0 - math.sin(alpha)) - 1e-9) / 100.0
-        out["root_fillet_coefficient"] = _real(
-            f"{p}.root_fillet_coefficient", self.root_fillet_coefficient, 0.0, rho_max,
-            hint="largest fillet radius that fits the rack's tip clearance, "
-                 "(h_f* - h_a*) / (1 - sin alpha), rounded up to 0.01")
         for i, (z, x) in enumerate(zip(out["teeth"], out["profile_shift"])):
             zmin = geometry.undercut_limit(ha, x, alpha)
             if z < zmin:
@@ -240,142 +156,34 @@ class GearsConfig:
                     f"{p}.bore_diameter[{i}] = {_fmt(d)}: must be in (0, {_fmt(dmax)}] m: the "
                     f"fillet-foundation model needs root radius / bore radius >= 1.4 "
                     f"(root radius {_fmt(rf)} m)")
-        return out
 
 
-@_section
+@_section("material")
 class MaterialConfig:
-    """Gear material (all four gears).
-
-    Attributes
-    ----------
-    youngs_modulus : float
-        Pa.
-    poisson_ratio : float
-        -.
-    density : float
-        kg/m^3.
-    """
-
-    youngs_modulus: float = 2.06e11
-    poisson_ratio: float = 0.3
-    density: float = 7850.0
-
-    def _validate(self):
-        p = "material"
-        return {
-            "youngs_modulus": _real(f"{p}.youngs_modulus", self.youngs_modulus, 1e9, 1e12, "Pa",
-                                    hint="SI units: steel is 2.06e11"),
-            "poisson_ratio": _real(f"{p}.poisson_ratio", self.poisson_ratio, 0.0, 0.5,
-                                   hi_open=True),
-            "density": _real(f"{p}.density", self.density, 500.0, 25000.0, "kg/m^3"),
-        }
+    """Gear material (all four gears)."""
 
 
-@_section
+@_section("crack")
 class CrackConfig:
-    """Root (fillet) crack on one tooth (Tian 2004; Wu, Zuo & Parey 2008).
-
-    Attributes
-    ----------
-    gear : int
-        Cracked gear 1..4 (on a wheel, gear 2 or 4, that mesh's table spans one wheel revolution).
-    tooth : int
-        Cracked tooth 1..Z of that gear.
-    length : float
-        Crack length ``q``, m (0 = healthy).
-    angle_deg : float
-        Angle ``nu`` between crack and tooth centre line, deg.
-    """
-
-    gear: int = 1
-    tooth: int = 11
-    length: float = 0.0
-    angle_deg: float = 45.0
+    """Root (fillet) crack on one tooth (Tian 2004; Wu, Zuo & Parey 2008)."""
 
     @property
     def angle(self):
         """Crack angle ``nu``, rad."""
         return math.radians(self.angle_deg)
 
-    def _validate(self):
-        p = "crack"
-        return {
-            "gear": _int_in(f"{p}.gear", self.gear, 1, 4),
-            "tooth": _int_in(f"{p}.tooth", self.tooth, 1, 1000),
-            "length": _real(f"{p}.length", self.length, 0.0, 0.1, "m",
-                            hint="SI units: 5 mm is 0.005"),
-            "angle_deg": _real(f"{p}.angle_deg", self.angle_deg, 0.0, 90.0, "deg",
-                               lo_open=True),
-        }
 
-
-@_section
+@_section("friction")
 class FrictionConfig:
-    """Tooth friction (see :mod:`gearbox_sim.model.friction`).
-
-    Attributes
-    ----------
-    model : str
-        ``"smoothed-coulomb"`` (``mu tanh(v_s / v0)``) or ``"coulomb"`` (``mu sign(v_s)``).
-    coefficient : float
-        Mean friction coefficient ``mu``, -.
-    sliding_velocity_scale : float
-        ``v0`` of the smoothed model, m/s.
-    """
-
-    model: str = "smoothed-coulomb"
-    coefficient: float = 0.06
-    sliding_velocity_scale: float = 0.05
-
-    def _validate(self):
-        p = "friction"
-        if self.model not in FRICTION_MODELS:
-            raise ConfigError(f"{p}.model = {self.model!r}: must be one of "
-                              f"{', '.join(FRICTION_MODELS)}")
-        return {
-            "coefficient": _real(f"{p}.coefficient", self.coefficient, 0.0, 0.3),
-            "sliding_velocity_scale": _real(f"{p}.sliding_velocity_scale",
-                                            self.sliding_velocity_scale, 0.0, 10.0, "m/s",
-                                            lo_open=True),
-        }
+    """Tooth friction (see :mod:`gearbox_sim.model.friction`)."""
 
 
-_PROFILE_DEFAULT = ((1.0, 0.5, 0.25), (0.8, 0.4, 0.2), (1.0, 0.5, 0.25), (0.8, 0.4, 0.2))
-_PITCH_DEFAULT = ((1.0, 0.3, 0.1), (1.0, 0.3, 0.1), (1.0, 0.3, 0.1), (1.0, 0.3, 0.1))
-
-
-@_section
+@_section("errors")
 class ErrorsConfig:
-    """Geometrical tooth errors, eqs. [2]-[3] of the seed paper (see :mod:`tooth_errors`).
+    """Geometrical tooth errors, eqs. [2]-[3] of the seed paper (see :mod:`tooth_errors`)."""
 
-    Attributes
-    ----------
-    max_combined : float
-        Maximum of each mesh's combined error ``e_12 + e_1pt + e_2pt`` (eq. [5]), m.
-    profile_relative : tuple of 4 tuples of 3 float
-        Relative ``(a1, b1, c1)`` of eq. [2] per gear (harmonics of the tooth-meshing angle).
-    pitch_relative : tuple of 4 tuples of 3 float
-        Relative ``(a2, b2, c2)`` of eq. [3] per gear (harmonics of the gear's rotation angle).
-    """
-
-    max_combined: float = 0.0
-    profile_relative: tuple = _PROFILE_DEFAULT
-    pitch_relative: tuple = _PITCH_DEFAULT
-
-    def _validate(self):
+    def _check(self, out):
         p = "errors"
-
-        def rel(n, v):
-            return _real(n, v, -100.0, 100.0)
-        out = {
-            "max_combined": _real(f"{p}.max_combined", self.max_combined, 0.0, 1e-3, "m",
-                                  hint="SI units: 10 um is 1.0e-5"),
-            "profile_relative": _per_gear(f"{p}.profile_relative", self.profile_relative, rel,
-                                          _PROFILE_DEFAULT),
-            "pitch_relative": _per_gear(f"{p}.pitch_relative", self.pitch_relative, rel,
-                                        _PITCH_DEFAULT),
-        }
         if out["max_combined"] > 0.0:
             for mesh, (a, b) in (("1-2", (0, 1)), ("3-4", (2, 3))):
                 total = sum(abs(v) for g in (a, b) for v in out["profile_relative"][g]
@@ -384,274 +192,53 @@ class ErrorsConfig:
                     raise ConfigError(
                         f"{p}.profile_relative / {p}.pitch_relative of gears {mesh}: all zero, "
                         f"cannot scale them to max_combined = {_fmt(out['max_combined'])} m")
-        return out
 
 
-@_section
+@_section("dynamics")
 class DynamicsConfig:
-    """Lumped-parameter model constants (used by :mod:`gearbox_sim.model.dynamics`).
-
-    Attributes
-    ----------
-    motor_inertia, load_inertia : float
-        kg m^2.
-    gear_mass : tuple of 4 float
-        kg; 0 = solid steel disc from the geometry (:func:`geometry.gear_mass_inertia`).
-    gear_inertia : tuple of 4 float
-        kg m^2; 0 = from the geometry.
-    bearing_mass : float
-        kg.
-    bearing_stiffness, bearing_damping : float
-        N/m, N s/m.
-    shaft_transverse_stiffness : float
-        N/m.
-    shaft_torsional_stiffness : float
-        N m/rad.
-    coupling_stiffness, coupling_damping : float
-        N m/rad, N m s/rad.
-    mesh_damping_ratio : float
-        ``zeta`` of ``c = 2 zeta sqrt(k_mean m_eq)``, -.
-    speed_controller_bandwidth_hz : float
-        Hz.
-    contact_loss : bool
-        False: linear mesh (the paper); True: mesh force clamped at zero when teeth separate.
-    """
-
-    motor_inertia: float = 0.1
-    load_inertia: float = 0.3
-    gear_mass: tuple = (0.0, 0.0, 0.0, 0.0)
-    gear_inertia: tuple = (0.0, 0.0, 0.0, 0.0)
-    bearing_mass: float = 2.0
-    bearing_stiffness: float = 5.0e8
-    bearing_damping: float = 2.0e3
-    shaft_transverse_stiffness: float = 1.0e8
-    shaft_torsional_stiffness: float = 5.0e6
-    coupling_stiffness: float = 5.0e3
-    coupling_damping: float = 2.0
-    mesh_damping_ratio: float = 0.07
-    speed_controller_bandwidth_hz: float = 5.0
-    contact_loss: bool = False
-
-    def _validate(self):
-        p = "dynamics"
-        return {
-            "motor_inertia": _real(f"{p}.motor_inertia", self.motor_inertia, 0.0, 1e4,
-                                   "kg m^2", lo_open=True),
-            "load_inertia": _real(f"{p}.load_inertia", self.load_inertia, 0.0, 1e4, "kg m^2",
-                                  lo_open=True),
-            "gear_mass": _vector(f"{p}.gear_mass", self.gear_mass, 4,
-                                 lambda n, v: _real(n, v, 0.0, 1e4, "kg",
-                                                    hint="0 = from the geometry")),
-            "gear_inertia": _vector(f"{p}.gear_inertia", self.gear_inertia, 4,
-                                    lambda n, v: _real(n, v, 0.0, 1e3, "kg m^2",
-                                                       hint="0 = from the geometry")),
-            "bearing_mass": _real(f"{p}.bearing_mass", self.bearing_mass, 0.0, 1e3, "kg",
-                                  lo_open=True),
-            "bearing_stiffness": _real(f"{p}.bearing_stiffness", self.bearing_stiffness,
-                                       0.0, 1e12, "N/m", lo_open=True),
-            "bearing_damping": _real(f"{p}.bearing_damping", self.bearing_damping, 0.0, 1e7,
-                                     "N s/m"),
-            "shaft_transverse_stiffness": _real(f"{p}.shaft_transverse_stiffness",
-                                                self.shaft_transverse_stiffness, 0.0, 1e12,
-                                                "N/m", lo_open=True),
-            "shaft_torsional_stiffness": _real(f"{p}.shaft_torsional_stiffness",
-                                               self.shaft_torsional_stiffness, 0.0, 1e10,
-                                               "N m/rad", lo_open=True),
-            "coupling_stiffness": _real(f"{p}.coupling_stiffness", self.coupling_stiffness,
-                                        0.0, 1e10, "N m/rad", lo_open=True),
-            "coupling_damping": _real(f"{p}.coupling_damping", self.coupling_damping, 0.0,
-                                      1e6, "N m s/rad"),
-            "mesh_damping_ratio": _real(f"{p}.mesh_damping_ratio", self.mesh_damping_ratio,
-                                        0.0, 1.0),
-            "speed_controller_bandwidth_hz": _real(f"{p}.speed_controller_bandwidth_hz",
-                                                   self.speed_controller_bandwidth_hz, 0.0,
-                                                   100.0, "Hz", lo_open=True),
-            "contact_loss": _boolean(f"{p}.contact_loss", self.contact_loss),
-        }
+    """Lumped-parameter model constants (used by :mod:`gearbox_sim.model.dynamics`)."""
 
 
-@_section
+@_section("operating")
 class OperatingConfig:
-    """Operating point.
-
-    Attributes
-    ----------
-    input_speed_rpm : float
-        Input shaft speed set point, rev/min (converted by :attr:`input_speed`).
-    load_torque : float
-        Load torque at the output shaft, N m.
-    """
-
-    input_speed_rpm: float = 1200.0
-    load_torque: float = 150.0
+    """Operating point."""
 
     @property
     def input_speed(self):
         """Input shaft speed set point, rad/s."""
         return self.input_speed_rpm * 2.0 * math.pi / 60.0
 
-    def _validate(self):
-        p = "operating"
-        return {
-            "input_speed_rpm": _real(f"{p}.input_speed_rpm", self.input_speed_rpm, 0.0,
-                                     20000.0, "rev/min", lo_open=True),
-            "load_torque": _real(f"{p}.load_torque", self.load_torque, 0.0, 1e5, "N m"),
-        }
 
-
-@_section
+@_section("sensors.encoder")
 class EncoderConfig:
-    """Shaft encoders.
-
-    Attributes
-    ----------
-    lines_per_revolution : int
-        0 = ideal angle; else the angle is quantised to ``2 pi / lines``.
-    velocity_noise_density : float
-        White noise of the measured angular velocity, (rad/s)/sqrt(Hz); 0 = noise-free.
-        Without it the velocity channel holds only the integrator's deterministic residue,
-        and its indicators (FM4, NA4) have no noise floor.
-    """
-
-    lines_per_revolution: int = 0
-    velocity_noise_density: float = 5.0e-5
-
-    def _validate(self):
-        p = "sensors.encoder"
-        return {"lines_per_revolution": _int_in(f"{p}.lines_per_revolution",
-                                                self.lines_per_revolution, 0, 10 ** 7),
-                "velocity_noise_density": _real(f"{p}.velocity_noise_density",
-                                                self.velocity_noise_density, 0.0, 10.0,
-                                                "(rad/s)/sqrt(Hz)")}
+    """Shaft encoders."""
 
 
-@_section
+@_section("sensors.accelerometer")
 class AccelerometerConfig:
-    """Bearing accelerometers and their acquisition chain.
-
-    Attributes
-    ----------
-    sensitivity : float
-        V/(m/s^2).
-    noise_density : float
-        Accelerometer noise spectral density, (m/s^2)/sqrt(Hz).
-    adc_bits : int
-        ADC resolution, bits; 0 = no quantisation.
-    adc_range : float
-        ADC full scale, +-V.
-    anti_alias : bool
-        Apply the anti-alias low-pass filter.
-    anti_alias_cutoff_hz : float
-        Its cut-off frequency, Hz (below half the sample rate).
-    """
-
-    sensitivity: float = 0.0102
-    noise_density: float = 2.0e-4
-    adc_bits: int = 24
-    adc_range: float = 5.0
-    anti_alias: bool = True
-    anti_alias_cutoff_hz: float = 20000.0
-
-    def _validate(self):
-        p = "sensors.accelerometer"
-        return {
-            "sensitivity": _real(f"{p}.sensitivity", self.sensitivity, 0.0, 10.0, "V/(m/s^2)",
-                                 lo_open=True),
-            "noise_density": _real(f"{p}.noise_density", self.noise_density, 0.0, 10.0,
-                                   "(m/s^2)/sqrt(Hz)"),
-            "adc_bits": _int_in(f"{p}.adc_bits", self.adc_bits, 0, 32),
-            "adc_range": _real(f"{p}.adc_range", self.adc_range, 0.0, 1000.0, "V",
-                               lo_open=True),
-            "anti_alias": _boolean(f"{p}.anti_alias", self.anti_alias),
-            "anti_alias_cutoff_hz": _real(f"{p}.anti_alias_cutoff_hz",
-                                          self.anti_alias_cutoff_hz, 0.0, 1e7, "Hz",
-                                          lo_open=True),
-        }
+    """Bearing accelerometers and their acquisition chain."""
 
 
-@_section
+@_section("sensors")
 class SensorsConfig:
-    """Sensors and acquisition.
+    """Sensors and acquisition."""
 
-    Attributes
-    ----------
-    sample_rate : float
-        Hz.
-    seed : int
-        Seed of the noise generator.
-    encoder : EncoderConfig
-    accelerometer : AccelerometerConfig
-    """
-
-    sample_rate: float = 50000.0
-    seed: int = 0
-    encoder: EncoderConfig = field(default_factory=EncoderConfig)
-    accelerometer: AccelerometerConfig = field(default_factory=AccelerometerConfig)
-
-    def _validate(self):
-        p = "sensors"
-        out = {
-            "sample_rate": _real(f"{p}.sample_rate", self.sample_rate, 20000.0, 1e7, "Hz"),
-            "seed": _int_in(f"{p}.seed", self.seed, 0, 2 ** 63 - 1),
-            "encoder": _subsection(f"{p}.encoder", EncoderConfig, self.encoder),
-            "accelerometer": _subsection(f"{p}.accelerometer", AccelerometerConfig,
-                                         self.accelerometer),
-        }
+    def _check(self, out):
         fc = out["accelerometer"].anti_alias_cutoff_hz
         if fc >= out["sample_rate"] / 2.0:
             raise ConfigError(
-                f"{p}.accelerometer.anti_alias_cutoff_hz = {_fmt(fc)}: must be in (0, "
+                f"sensors.accelerometer.anti_alias_cutoff_hz = {_fmt(fc)}: must be in (0, "
                 f"{_fmt(out['sample_rate'] / 2.0)}) Hz, below half the sample rate")
-        return out
 
 
-@_section
+@_section("simulation")
 class SimulationConfig:
-    """Integration settings.
-
-    Attributes
-    ----------
-    time_step : float
-        Fixed integration step, s; ``1 / (sample_rate * time_step)`` must be an integer.
-    table_points_per_tooth : int
-        Mesh-table grid points per tooth period of the reference gear.
-    chunk_duration : float
-        Duration of one chunk of samples, s (a whole number of samples).
-    """
-
-    time_step: float = 2.0e-5
-    table_points_per_tooth: int = 200
-    chunk_duration: float = 0.05
-
-    def _validate(self):
-        p = "simulation"
-        return {
-            "time_step": _real(f"{p}.time_step", self.time_step, 0.0, 1e-3, "s", lo_open=True),
-            "table_points_per_tooth": _int_in(f"{p}.table_points_per_tooth",
-                                              self.table_points_per_tooth, 16, 100000),
-            "chunk_duration": _real(f"{p}.chunk_duration", self.chunk_duration, 1e-3, 60.0,
-                                    "s"),
-        }
+    """Integration settings."""
 
 
-@_section
+@_section("scenario")
 class ScenarioConfig:
-    """Name and description of the scenario a config describes.
-
-    Attributes
-    ----------
-    name : str
-    description : str
-    """
-
-    name: str = "healthy"
-    description: str = "Healthy gearbox, no geometrical errors (the paper's 0 um case)."
-
-    def _validate(self):
-        for key in ("name", "description"):
-            if not isinstance(getattr(self, key), str):
-                raise ConfigError(f"scenario.{key} = {getattr(self, key)!r}: must be a string")
-        return {}
+    """Name and description of the scenario a config describes."""
 
 
 def _subsection(path, cls, value):
@@ -807,8 +394,13 @@ class GearboxConfig:
                 return [plain(v) for v in obj]
             return obj
         d = plain(self)
-        for key in ("profile_relative", "pitch_relative"):
-            d["errors"][key] = {f"gear{i + 1}": row for i, row in enumerate(d["errors"][key])}
+        for entry in schema.SCHEMA:
+            if entry.shape == schema.PER_GEAR_HARMONICS:
+                *path, key = entry.name.split(".")
+                node = d
+                for part in path:
+                    node = node[part]
+                node[key] = dict(zip(schema.GEAR_KEYS, node[key]))
         return d
 
     @classmethod

@@ -218,22 +218,16 @@ class Model:
 # ---------------------------------------------------------------------------------------------
 # assembly
 
-def _positive(name, value, allow_zero=False):
-    value = float(value)
-    if not np.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
-        rng = ">= 0" if allow_zero else "> 0"
-        raise ConfigError(f"{name} = {value!r} is out of range: must be finite and {rng}")
-    return value
-
-
 def parameters_from_config(config):
     """Assemble :class:`GearboxParameters` from a configuration.
 
     Parameters
     ----------
     config : gearbox_sim.config.GearboxConfig
-        Validated configuration (SI units).  Gear masses / inertias of 0 are computed from
-        the geometry as solid steel discs (``gearbox_sim.model.geometry``).
+        Validated configuration (SI units): its ranges (``gearbox_sim.config.schema``) keep
+        every inertia, mass and stiffness positive and every damping non-negative.  Gear
+        masses / inertias of 0 are computed from the geometry as solid steel discs
+        (``gearbox_sim.model.geometry``).
 
     Returns
     -------
@@ -245,28 +239,21 @@ def parameters_from_config(config):
     teeth = tuple(int(g.teeth) for g in gears)
     base = np.array([g.base_radius for g in gears], dtype=float)
     mass, inertia = (np.asarray(a, dtype=float) for a in geometry.gear_mass_inertia(config))
-    for i in range(4):
-        _positive(f"dynamics.gear_mass[{i}]", mass[i])
-        _positive(f"dynamics.gear_inertia[{i}]", inertia[i])
     return GearboxParameters(
         teeth=teeth, base_radius=base, gear_mass=mass,
-        inertia=np.array([_positive("dynamics.motor_inertia", d.motor_inertia), *inertia,
-                          _positive("dynamics.load_inertia", d.load_inertia)]),
-        bearing_mass=_positive("dynamics.bearing_mass", d.bearing_mass),
-        bearing_stiffness=_positive("dynamics.bearing_stiffness", d.bearing_stiffness),
-        bearing_damping=_positive("dynamics.bearing_damping", d.bearing_damping, True),
-        shaft_transverse_stiffness=_positive("dynamics.shaft_transverse_stiffness",
-                                             d.shaft_transverse_stiffness),
-        shaft_torsional_stiffness=_positive("dynamics.shaft_torsional_stiffness",
-                                            d.shaft_torsional_stiffness),
-        coupling_stiffness=_positive("dynamics.coupling_stiffness", d.coupling_stiffness),
-        coupling_damping=_positive("dynamics.coupling_damping", d.coupling_damping, True),
-        mesh_damping_ratio=_positive("dynamics.mesh_damping_ratio", d.mesh_damping_ratio, True),
-        controller_bandwidth=2 * np.pi * _positive("dynamics.speed_controller_bandwidth_hz",
-                                                   d.speed_controller_bandwidth_hz),
+        inertia=np.array([d.motor_inertia, *inertia, d.load_inertia], dtype=float),
+        bearing_mass=float(d.bearing_mass),
+        bearing_stiffness=float(d.bearing_stiffness),
+        bearing_damping=float(d.bearing_damping),
+        shaft_transverse_stiffness=float(d.shaft_transverse_stiffness),
+        shaft_torsional_stiffness=float(d.shaft_torsional_stiffness),
+        coupling_stiffness=float(d.coupling_stiffness),
+        coupling_damping=float(d.coupling_damping),
+        mesh_damping_ratio=float(d.mesh_damping_ratio),
+        controller_bandwidth=2 * np.pi * float(d.speed_controller_bandwidth_hz),
         contact_loss=bool(d.contact_loss),
-        input_speed=_positive("operating.input_speed_rpm", op.input_speed_rpm) * np.pi / 30,
-        load_torque=_positive("operating.load_torque", op.load_torque, True))
+        input_speed=float(op.input_speed_rpm) * np.pi / 30,
+        load_torque=float(op.load_torque))
 
 
 def _table_span(table):

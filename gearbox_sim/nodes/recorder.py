@@ -30,19 +30,17 @@ import time
 from collections import Counter
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.task import Future
 
 from gearbox_sim.bag import BagWriter
 from gearbox_sim.bag.queued import QueuedWriter
 from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import ros_types
-from gearbox_sim.ros import lifecycle, status
+from gearbox_sim.ros import lifecycle, node_params, status
 from gearbox_sim.ros.topics import TopicSelection, subscription_qos
 
 DESCRIPTION = (
@@ -64,23 +62,40 @@ EPILOG = """parameters (--ros-args -p name:=value, defaults in config/recorder.y
   status_period     s between recorder statuses on /diagnostics (0 = none)
 """
 
-#: the embedded defaults; config/recorder.yaml holds the same values
-DEFAULTS = {
-    "output": "",
-    "regex": "",
-    "exclude": "",
-    "include_hidden": False,
-    "discovery_period": 0.5,
-    "compression": "zstd",
-    "chunk_size": 1 << 20,
-    "split_size": 0,
-    "split_duration": 0.0,
-    "flush_period": 1.0,
-    "queue_size": 10000,
-    "queue_bytes": 256 << 20,
-    "qos_depth": 0,
-    "status_period": 1.0,
-}
+_Spec = node_params.ParameterSpec
+_COMPRESSIONS = ("zstd", "lz4", "none")
+#: the node's parameters (all read-only); config/recorder.yaml holds the same defaults
+PARAMETERS = (
+    _Spec("output", "", "bag folder; empty: rosbag2_<date>-<time> in the working directory",
+          read_only=True),
+    _Spec("topics", None, "topics to record (unset or empty: all)", read_only=True,
+          type_name="string_array"),
+    _Spec("regex", "", "record only topics matching this regex (empty: all)", read_only=True),
+    _Spec("exclude", "", "do not record topics matching this regex", read_only=True),
+    _Spec("include_hidden", False, "also record hidden topics", read_only=True),
+    _Spec("discovery_period", 0.5, "time between looks for new topics (0: only at start)",
+          0.0, 60.0, True, "s"),
+    _Spec("compression", "zstd", "MCAP chunk compression", read_only=True,
+          choices=_COMPRESSIONS),
+    _Spec("chunk_size", 1 << 20, "uncompressed size of an MCAP chunk", 1024, 1 << 30, True,
+          "bytes"),
+    _Spec("split_size", 0, "size of an .mcap file before a split (0: no split)", 0, 1 << 62,
+          True, "bytes"),
+    _Spec("split_duration", 0.0, "duration of an .mcap file before a split (0: no split)",
+          0.0, 1e9, True, "s"),
+    _Spec("flush_period", 1.0, "the longest a message waits in the open chunk", 0.01, 3600.0,
+          True, "s"),
+    _Spec("queue_size", 10000, "messages the writer queue holds before dropping", 1, 10**7,
+          True),
+    _Spec("queue_bytes", 256 << 20, "size of the messages the writer queue holds before "
+          "dropping", 1024, 1 << 40, True, "bytes"),
+    _Spec("qos_depth", 0, "history depth of the subscriptions (0: keep all, so a reliable "
+          "publisher is never overrun)", 0, 100000, True),
+    _Spec("status_period", 1.0, "time between statuses on /diagnostics (0: none)", 0.0,
+          3600.0, True, "s"),
+)
+#: name -> default of the parameters that have one
+DEFAULTS = {spec.name: spec.default for spec in PARAMETERS if spec.default is not None}
 
 
 def default_output(now=None):
@@ -152,50 +167,9 @@ class RecorderNode(Node):
 
     # -- parameters --------------------------------------------------------------------
     def _declare(self):
-        def desc(text, **kw):
-            return ParameterDescriptor(description=text, read_only=True, **kw)
-
-        def irange(lo, hi):
-            return [IntegerRange(from_value=lo, to_value=hi, step=1)]
-
-        def frange(lo, hi):
-            return [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]
-
-        d = {
-            "output": desc("bag folder; empty: rosbag2_<date>-<time> in the working "
-                           "directory"),
-            "regex": desc("record only topics matching this regex (empty: all)"),
-            "exclude": desc("do not record topics matching this regex"),
-            "include_hidden": desc("also record hidden topics"),
-            "discovery_period": desc("s between looks for new topics (0: only at start)",
-                                     floating_point_range=frange(0.0, 60.0)),
-            "compression": desc("MCAP chunk compression: zstd, lz4 or none"),
-            "chunk_size": desc("uncompressed bytes per MCAP chunk",
-                               integer_range=irange(1024, 1 << 30)),
-            "split_size": desc("bytes per .mcap file before a split (0: no split)",
-                               integer_range=irange(0, 1 << 62)),
-            "split_duration": desc("s per .mcap file before a split (0: no split)",
-                                   floating_point_range=frange(0.0, 1e9)),
-            "flush_period": desc("s: the longest a message waits in the open chunk",
-                                 floating_point_range=frange(0.01, 3600.0)),
-            "queue_size": desc("messages the writer queue holds before dropping",
-                               integer_range=irange(1, 10**7)),
-            "queue_bytes": desc("bytes the writer queue holds before dropping",
-                                integer_range=irange(1024, 1 << 40)),
-            "qos_depth": desc("history depth of the subscriptions (0: keep all, so a "
-                              "reliable publisher is never overrun)",
-                              integer_range=irange(0, 100000)),
-            "status_period": desc("s between statuses on /diagnostics (0: none)",
-                                  floating_point_range=frange(0.0, 3600.0)),
-        }
-        for name, value in DEFAULTS.items():
-            self.declare_parameter(name, value, d[name])
-        self.declare_parameter("topics", Parameter.Type.STRING_ARRAY,
-                               desc("topics to record (unset or empty: all)"))
-        comp = self.get_parameter("compression").value
-        if comp not in ("zstd", "lz4", "none"):
-            raise ConfigError(f"compression {comp!r}: expected zstd, lz4 or "
-                              f"none")
+        comp = node_params.declare(self, PARAMETERS)["compression"]
+        if comp not in _COMPRESSIONS:
+            raise ConfigError(f"compression {comp!r}: expected zstd, lz4 or none")
 
     def _on_set(self, params):
         return SetParametersResult(

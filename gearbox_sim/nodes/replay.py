@@ -22,7 +22,7 @@ import os
 import sys
 import time
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterUninitializedException
@@ -33,7 +33,7 @@ from rclpy.task import Future
 from gearbox_sim.bag.playback import Playback, add_arguments, bag_topics
 from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import ros_types
-from gearbox_sim.ros import lifecycle
+from gearbox_sim.ros import lifecycle, node_params
 from gearbox_sim.ros.topics import parse_remaps, publisher_qos
 
 DESCRIPTION = (
@@ -41,18 +41,27 @@ DESCRIPTION = (
     "(rate factor, loop, topic selection and remapping, start offset, /clock)."
 )
 
-#: the embedded defaults; config/replay.yaml holds the same values
-DEFAULTS = {
-    "bag": "",
-    "rate": 1.0,
-    "loop": False,
-    "start_offset": 0.0,
-    "clock": False,
-    "clock_frequency": 100.0,
-    "wait_for_subscribers": 0.0,
-    "qos_depth": 100,
-    "tick": 0.002,
-}
+_Spec = node_params.ParameterSpec
+#: the node's parameters (all read-only); config/replay.yaml holds the same defaults
+PARAMETERS = (
+    _Spec("bag", "", "bag folder or .mcap file", read_only=True),
+    _Spec("rate", 1.0, "playback rate factor (2 = twice as fast)", 1e-3, 1e3, True),
+    _Spec("loop", False, "start again at the end", read_only=True),
+    _Spec("start_offset", 0.0, "time into the bag to start from", 0.0, 1e9, True, "s"),
+    _Spec("clock", False, "publish /clock with the bag time", read_only=True),
+    _Spec("clock_frequency", 100.0, "rate of /clock", 1.0, 10000.0, True, "Hz"),
+    _Spec("wait_for_subscribers", 0.0, "time to wait for a subscriber on every topic before "
+          "starting (0: start at once)", 0.0, 3600.0, True, "s"),
+    _Spec("qos_depth", 100, "keep-last depth of the publishers", read_only=True),
+    _Spec("tick", 0.002, "time between looks at the clock (timing resolution)", 1e-4, 1.0,
+          True, "s"),
+    _Spec("topics", None, "topics to replay (unset: all)", read_only=True,
+          type_name="string_array"),
+    _Spec("remap", None, "remappings 'from:=to' of bag topics", read_only=True,
+          type_name="string_array"),
+)
+#: name -> default of the parameters that have one
+DEFAULTS = {spec.name: spec.default for spec in PARAMETERS if spec.default is not None}
 
 
 class ReplayNode(Node):
@@ -136,32 +145,7 @@ class ReplayNode(Node):
 
     # -- parameters ------------------------------------------------------------------------
     def _declare(self):
-        def desc(text, lo=None, hi=None):
-            d = ParameterDescriptor(description=text, read_only=True)
-            if lo is not None:
-                d.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi,
-                                                             step=0.0)]
-            return d
-
-        d = {
-            "bag": desc("bag folder or .mcap file"),
-            "rate": desc("playback rate factor (2 = twice as fast)", 1e-3, 1e3),
-            "loop": desc("start again at the end"),
-            "start_offset": desc("s into the bag to start from", 0.0, 1e9),
-            "clock": desc("publish /clock with the bag time"),
-            "clock_frequency": desc("Hz of /clock", 1.0, 10000.0),
-            "wait_for_subscribers": desc("s to wait for a subscriber on every topic before "
-                                         "starting (0: start at once)", 0.0, 3600.0),
-            "qos_depth": ParameterDescriptor(description="keep-last depth of the publishers",
-                                             read_only=True),
-            "tick": desc("s between looks at the clock (timing resolution)", 1e-4, 1.0),
-        }
-        for name, value in DEFAULTS.items():
-            self.declare_parameter(name, value, d[name])
-        self.declare_parameter("topics", Parameter.Type.STRING_ARRAY,
-                               desc("topics to replay (unset: all)"))
-        self.declare_parameter("remap", Parameter.Type.STRING_ARRAY,
-                               desc("remappings 'from:=to' of bag topics"))
+        node_params.declare(self, PARAMETERS)
 
     def _string_array(self, name):
         try:

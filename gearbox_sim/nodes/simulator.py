@@ -118,10 +118,11 @@ NODE_PARAMETERS = (
         "publish_clock", False, "publish the simulated time on /clock (stamps then start at "
         "0)", read_only=True),
     node_params.ParameterSpec(
-        "joint_state_rate", 20.0, "rate of /joint_states, Hz of simulated time "
-        "(0 = off; at most one per chunk)", 0.0, 1000.0, read_only=True),
+        "joint_state_rate", 20.0, "rate of /joint_states in simulated time (0 = off; at most "
+        "one per chunk)", 0.0, 1000.0, read_only=True, unit="Hz"),
     node_params.ParameterSpec(
-        "diagnostics_period", 1.0, "period of /diagnostics, s", 0.05, 60.0, read_only=True),
+        "diagnostics_period", 1.0, "period of /diagnostics", 0.05, 60.0, read_only=True,
+        unit="s"),
     node_params.ParameterSpec(
         "frame_id", "gearbox", "frame_id of the headers", read_only=True),
     node_params.ParameterSpec(
