@@ -103,21 +103,22 @@ def chunk_messages(chunk, run_start_ns, frame_id="gearbox", lines_per_revolution
     from gearbox.msg import AccelerometerChunk, EncoderChunk, TachometerPulses
 
     t_ns = run_start_ns + sample_time_ns(chunk.first_sample_index, chunk.sample_rate)
-    n = chunk.n
-    acc = AccelerometerChunk()
-    _stamp(acc.header, t_ns, frame_id)
-    acc.sample_rate = float(chunk.sample_rate)
-    acc.first_sample_index = int(chunk.first_sample_index)
-    acc.sample_count = n
+
+    def new(cls):
+        # the fields every chunk message shares: stamp, rate, first sample, count
+        msg = cls()
+        _stamp(msg.header, t_ns, frame_id)
+        msg.sample_rate = float(chunk.sample_rate)
+        msg.first_sample_index = int(chunk.first_sample_index)
+        msg.sample_count = chunk.n
+        return msg
+
+    acc = new(AccelerometerChunk)
     acc.channel_names = list(chunk.accel_channels)
     acc.units = ["m/s^2"] * len(chunk.accel_channels)
     acc.data = packed("f", chunk.accel)
 
-    enc = EncoderChunk()
-    _stamp(enc.header, t_ns, frame_id)
-    enc.sample_rate = float(chunk.sample_rate)
-    enc.first_sample_index = int(chunk.first_sample_index)
-    enc.sample_count = n
+    enc = new(EncoderChunk)
     enc.shaft_names = list(chunk.shafts)
     enc.lines_per_revolution = [int(v) for v in lines_per_revolution]
     names, units = [], []
@@ -132,11 +133,7 @@ def chunk_messages(chunk, run_start_ns, frame_id="gearbox", lines_per_revolution
     enc.data = packed("d", np.concatenate([np.asarray(chunk.encoder_angle).ravel(),
                                            np.asarray(chunk.encoder_velocity).ravel()]))
 
-    tach = TachometerPulses()
-    _stamp(tach.header, t_ns, frame_id)
-    tach.sample_rate = float(chunk.sample_rate)
-    tach.first_sample_index = int(chunk.first_sample_index)
-    tach.sample_count = n
+    tach = new(TachometerPulses)
     tach.shaft_names = list(chunk.shafts)
     tach.pulse_counts = [int(len(p)) for p in chunk.tach_times]
     tach.pulse_times = packed("d", np.concatenate([np.asarray(p, np.float64).ravel()
