@@ -158,3 +158,16 @@ def test_markdown_table_has_a_row_per_spec():
     assert lines[0] == "| name | default | unit | range | live | description | source |"
     assert lines[2] == "| `a` | `1.0` | s | [0, 2] | yes | first \\| value | paper |"
     assert lines[3] == "| `b` | `unset (string_array)` | - | - | no | unset list | - |"
+
+
+def test_live_prefixes_name_whole_sections_and_single_values():
+    """A section is named when all its values are live, else each live value by name."""
+    prefixes = schema.live_prefixes()
+    # every value of crack, friction, errors, operating may change; dynamics has fixed ones
+    for whole in ("crack.", "friction.", "errors.", "operating.", "sensors.encoder."):
+        assert whole in prefixes
+    assert "dynamics." not in prefixes and "dynamics.contact_loss" in prefixes
+    assert "sensors." not in prefixes                      # sample_rate and seed are fixed
+    flat = flatten(GearboxConfig().to_dict())
+    assert {k for k in flat if k.startswith(prefixes)} == {
+        k for k in flat if schema.spec(k).live}

@@ -25,7 +25,7 @@ Adding a parameter
    range check; the simulator node gets the ROS parameter ``dynamics.new_value``.
 2. Use it (e.g. in :func:`gearbox_sim.model.dynamics.parameters_from_config`). If it may
    change live (``live=True``), the simulation must apply it in ``Simulation.reconfigure``
-   (``gearbox_sim.simulation.driver.LIVE_PARAMETERS``; a test checks the two agree).
+   (whose ``LIVE_PARAMETERS`` are :func:`live_prefixes` of these flags).
 3. Run ``python scripts/parameters.py`` to rewrite ``config/gearbox.yaml`` and
    ``docs/parameters.md``.
 
@@ -335,6 +335,33 @@ def spec(name):
     if entry is not None and entry.shape == PER_GEAR_HARMONICS and key in GEAR_KEYS:
         return entry
     raise ConfigError(f"{name}: not a configuration value (gearbox_sim.config.schema)")
+
+
+def live_prefixes():
+    """Dotted prefixes of the values that may change while a simulation runs, in schema order.
+
+    A section whose every value is live is named by its prefix (``"crack."``), any other live
+    value by its name (``"simulation.chunk_duration"``), so ``key.startswith(live_prefixes())``
+    tells whether a flattened key (``"errors.profile_relative.gear1"`` too) may change live.
+
+    Returns
+    -------
+    tuple of str
+    """
+    out = []
+    for entry in SCHEMA:
+        if not entry.live:
+            continue
+        parts = entry.name.split(".")
+        prefix = entry.name
+        for i in range(1, len(parts)):
+            head = ".".join(parts[:i]) + "."
+            if all(e.live for e in SCHEMA if e.name.startswith(head)):
+                prefix = head
+                break
+        if prefix not in out:
+            out.append(prefix)
+    return tuple(out)
 
 
 def section(path):

@@ -26,16 +26,15 @@ import numpy as np
 
 from gearbox_sim.model import dynamics, linear
 from gearbox_sim.config import flatten
+from gearbox_sim.config.schema import live_prefixes
 from gearbox_sim.errors import ConfigError
 from gearbox_sim.kernel.integrator import Integrator
 from gearbox_sim.sensors.model import SensorModel
 
 #: silent settling time before sample 0, s
 WARMUP_DURATION = 0.25
-#: dotted parameter prefixes that may change during a run
-LIVE_PARAMETERS = ("operating.", "crack.", "errors.", "friction.", "sensors.accelerometer.",
-                   "sensors.encoder.", "scenario.", "simulation.chunk_duration",
-                   "dynamics.speed_controller_bandwidth_hz", "dynamics.contact_loss")
+#: dotted parameter prefixes that may change during a run (the schema's live flags)
+LIVE_PARAMETERS = live_prefixes()
 #: prefixes whose change requires new mesh tables (friction depends on the nominal speed)
 TABLE_PARAMETERS = ("crack.", "errors.", "friction.", "operating.input_speed_rpm")
 
