@@ -32,7 +32,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from gearbox_diagnostics.condition import thresholds as th
 from gearbox_diagnostics.condition.staleness import StaleLimits
 from gearbox_diagnostics.dsp.indicators import INDICATORS
-from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS
+from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS, default_channels
 from gearbox_diagnostics.pipeline.inputs import InputLog
 from gearbox_diagnostics.pipeline.monitor import (gear_status, monitor_from_parameters,
                                                   rules_from_parameters)
@@ -107,20 +107,21 @@ PARAMETERS = (
           "speed changes)", read_only=True),
     _Spec("tooth_offset", 0.0, "tooth-numbering offset, tooth pitches (tooth 1 enters mesh at "
           "the shaft's tachometer pulse)", -100.0, 100.0, True),
-    _Spec("gears.teeth", [23, 45, 25, 47], "tooth count of each gear (gear i+1)",
+    _Spec("gears.teeth", [g.teeth for g in DEFAULT_GEARS], "tooth count of each gear (gear "
+          "i+1)", read_only=True),
+    _Spec("gears.shafts", [g.shaft for g in DEFAULT_GEARS], "shaft carrying each gear: input, "
+          "intermediate or output", read_only=True),
+    _Spec("gears.meshes", [g.mesh for g in DEFAULT_GEARS], "mesh number (1 or 2) of each gear",
           read_only=True),
-    _Spec("gears.shafts", ["input", "intermediate", "intermediate", "output"],
-          "shaft carrying each gear: input, intermediate or output", read_only=True),
-    _Spec("gears.meshes", [1, 1, 2, 2], "mesh number (1 or 2) of each gear", read_only=True),
     _Spec("gears.tooth_offsets", [round(g.tooth_offset, 6) for g in DEFAULT_GEARS],
           "tooth-attribution offset of each gear, pitches: a driving pinion's root crack "
           "weakens the mesh most in its last pitch of contact, so its window is offset by "
           "contact ratio - 1 (see gearbox_diagnostics.pipeline.analysis.DEFAULT_GEARS)",
           read_only=True),
-    _channels_spec(1, ["input_velocity", "b1_x", "b2_x"]),
-    _channels_spec(2, ["intermediate_velocity", "b3_x", "b4_x"]),
-    _channels_spec(3, ["intermediate_velocity", "b3_x", "b4_x"]),
-    _channels_spec(4, ["output_velocity", "b5_x", "b6_x"]),
+    # the shaft's velocity and its bearings' x (pressure-line) accelerometers: the y channels
+    # hardly see a tooth fault and would cost latency
+    *(_channels_spec(g.gear, [c for c in default_channels()[g.gear] if not c.endswith("_y")])
+      for g in DEFAULT_GEARS),
     _Spec("absolute_channels", ["b*"], "channel-name patterns (fnmatch) the absolute rules "
           "judge: the accelerometers, whose difference signal is noise-like (FM4 about 3 when "
           "healthy); a noise-free encoder has no such known value", read_only=True),
