@@ -52,10 +52,6 @@ class Feeder:
             if hasattr(msg, "first_sample_index"):
                 self.arrivals[int(msg.first_sample_index)] = time.monotonic()
 
-    def send(self, chunk):
-        """Publish one chunk's three messages."""
-        self.publish(self.messages(chunk))
-
 
 class Results:
     """Collect the node's outputs.
