@@ -7,7 +7,9 @@ docs/architecture.md does not describe fails here with the file and the import n
 """
 
 import ast
+import os
 import pathlib
+import shutil
 import subprocess
 import sys
 
@@ -175,17 +177,25 @@ def test_every_layer_exists(layer):
     assert layer in MODULES, f"{layer} is in LAYERS but not a package or module"
 
 
-def test_gearbox_parser_needs_no_rclpy():
-    """``gearbox --help`` and every subcommand's options build without rclpy (pip install).
+def test_gearbox_parser_needs_no_rclpy_and_no_installed_files(tmp_path):
+    """``gearbox --help`` and every subcommand's options build without rclpy or any file.
 
-    The offline commands are usable where no ROS is installed; a subcommand module may import
-    rclpy only inside ``run`` (``gearbox play`` does, to start the replay node).
+    As after a ``pip install`` where no ROS is installed: the two packages alone, no
+    ``config/`` beside them, no ament prefix. A subcommand module may import rclpy only inside
+    ``run`` (``gearbox play`` does, to start the replay node), and nothing may read the default
+    configuration file at import.
     """
+    for pkg in PACKAGES:
+        shutil.copytree(ROOT / pkg, tmp_path / pkg,
+                        ignore=shutil.ignore_patterns("__pycache__"))
     code = ("import sys; sys.modules['rclpy'] = None\n"
             "from gearbox_sim.app.gearbox import COMMANDS, build_parser\n"
             "parser = build_parser()\n"
             "sub = next(a for a in parser._actions if a.dest == 'command')\n"
             "assert sorted(sub.choices) == sorted(COMMANDS), sorted(sub.choices)\n")
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
-                          text=True, timeout=120)
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("AMENT_PREFIX_PATH", "GEARBOX_ROOT", "PYTHONPATH")}
+    env["PYTHONPATH"] = str(tmp_path)
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr

@@ -8,8 +8,8 @@ it computes the indicators of each gear on the shaft for each of its channels
 per gear and channel.
 
 Gears and channels are parameters: :class:`GearSpec` describes a gear (number, shaft, teeth,
-mesh); the defaults :data:`DEFAULT_GEARS` are the simulated gearbox's, read from its default
-configuration (:func:`gearbox_sim.config.load_config`): gear 1 on the input shaft and gear 2 on
+mesh); the defaults :data:`DEFAULT_GEARS` are the simulated gearbox's, from its default
+configuration (:class:`gearbox_sim.config.GearboxConfig`): gear 1 on the input shaft and gear 2 on
 the intermediate shaft in mesh 1, gear 3 on the intermediate shaft and gear 4 on the output
 shaft in mesh 2 (:data:`GEAR_SHAFTS`), their tooth counts, and tooth-attribution offsets from
 the meshes' contact ratios (:mod:`gearbox_sim.model.geometry`). Channel names are
@@ -31,7 +31,7 @@ import numpy as np
 from gearbox_diagnostics.dsp.indicators import INDICATORS, TrendBaseline, gear_indicators
 from gearbox_diagnostics.dsp.streaming import StreamingTSA
 from gearbox_diagnostics.dsp.tsa import SignalError
-from gearbox_sim.config import load_config
+from gearbox_sim.config import GearboxConfig
 from gearbox_sim.model import dynamics, geometry
 from gearbox_sim.sensors.chunk import ACCEL_CHANNELS, SHAFTS
 
@@ -106,7 +106,7 @@ def _default_gears():
     stiffness loss peaks at the end of contact), so their window is offset by
     ``contact_ratio - 1`` pitches; the driven wheels (2, 4) are loaded tip first: offset 0.
     """
-    config = load_config()
+    config = GearboxConfig()     # the schema's defaults: no file is read at import
     meshes = geometry.meshes_from_config(config)
     out = []
     for i, (teeth, shaft, mesh) in enumerate(zip(config.gears.teeth, GEAR_SHAFTS,
