@@ -158,3 +158,19 @@ def test_duration_and_the_drain_of_the_nodes_after_the_first():
     source, consumer = (int(ln.split()[3]) for ln in lines)
     # the source stopped at the done future (5 ticks); the consumer ran 0.3 s longer
     assert source == 5 and consumer >= source + 10
+
+
+def test_the_first_signal_ignores_the_next_ones():
+    """Once a SIGINT is being handled, further SIGINT / SIGTERM cannot interrupt its handling."""
+    from gearbox_sim.ros import lifecycle
+
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            lifecycle._interrupt(signal.SIGINT, None)
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        assert signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        lifecycle._STOP_REQUESTED.clear()

@@ -14,10 +14,12 @@ with one-line errors for user mistakes. A node takes part through two optional a
 
 Signals: SIGINT and SIGTERM raise :class:`KeyboardInterrupt` in the main thread and leave the
 rclpy context up (rclpy's own handlers would shut it down at once, before a recorder could
-close its bag and log its summary); while the nodes close, further SIGINT / SIGTERM are ignored,
-so a second Ctrl-C cannot cut a bag's closing (SIGKILL still stops the process;
-``gearbox rebuild`` then restores the bag). Python runs a handler only between bytecodes, so the
-spin leaves the middleware's wait every :data:`WAKE_PERIOD` s.
+close its bag and log its summary); from the first SIGINT / SIGTERM on, further ones are
+ignored, so a second Ctrl-C cannot cut a bag's closing (SIGKILL still stops the process;
+``gearbox rebuild`` then restores the bag). The handlers are installed (and the previous ones
+restored) only when :func:`run` is called from the main thread, where Python delivers signals.
+Python runs a handler only between bytecodes, so the spin leaves the middleware's wait every
+:data:`WAKE_PERIOD` s.
 """
 
 import argparse
@@ -85,12 +87,25 @@ def parse(prog, description, argv=None, add_arguments=None, epilog=None):
 
 def _interrupt(signum, frame):
     _STOP_REQUESTED.set()
+    _ignore_signals()       # a second Ctrl-C must not interrupt the handling of the first
     raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
+def _on_main_thread():
+    # Python delivers signals to the main thread only, and installs handlers only from there
+    return threading.current_thread() is threading.main_thread()
+
+
 def _ignore_signals():
-    for sig in _SIGNALS:
-        signal.signal(sig, signal.SIG_IGN)
+    if _on_main_thread():
+        for sig in _SIGNALS:
+            signal.signal(sig, signal.SIG_IGN)
+
+
+def _restore_signals(previous):
+    if _on_main_thread():
+        for sig, handler in previous.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
 
 
 def run(prog, ros_args, *factories, threads=1, duration=None, drain=0.0, interrupted=None):
@@ -141,8 +156,9 @@ def run(prog, ros_args, *factories, threads=1, duration=None, drain=0.0, interru
     executor = None
     status = 0
     try:
-        for sig in _SIGNALS:
-            signal.signal(sig, _interrupt)
+        if _on_main_thread():
+            for sig in _SIGNALS:
+                signal.signal(sig, _interrupt)
         executor = (MultiThreadedExecutor(num_threads=threads) if threads > 1
                     else SingleThreadedExecutor())
         for make in factories:
@@ -161,8 +177,7 @@ def run(prog, ros_args, *factories, threads=1, duration=None, drain=0.0, interru
         _ignore_signals()
         status = max(status, _close(prog, executor, nodes, drain))
         rclpy.try_shutdown()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        _restore_signals(previous)
     return status
 
 
@@ -199,6 +214,12 @@ def _close(prog, executor, nodes, drain):
     if executor is not None:
         try:
             executor.shutdown(timeout_sec=SHUTDOWN_TIMEOUT)
+            # rclpy 7.1 (Jazzy): shutdown() returns without waiting (it tests the shutdown
+            # flag right after setting it); wait on the executor's own count of running work
+            tracker = getattr(executor, "_work_tracker", None)
+            if tracker is not None and not tracker.wait(SHUTDOWN_TIMEOUT):
+                print(f"{prog}: callbacks still running after {SHUTDOWN_TIMEOUT} s",
+                      file=sys.stderr)
         except Exception as exc:  # keep going: the nodes must be destroyed
             print(f"{prog}: executor shutdown: {exc}", file=sys.stderr)
     consumers = nodes[1:]
@@ -213,8 +234,9 @@ def _close(prog, executor, nodes, drain):
         finally:
             ex.shutdown()
     for node in nodes:
-        name = node.get_name()
+        name = type(node).__name__
         try:
+            name = node.get_name()
             node.destroy_node()
         except Exception as exc:
             print(f"{prog}: destroying {name}: {exc}", file=sys.stderr)
