@@ -13,7 +13,7 @@ import time
 import pytest
 
 from gearbox_sim.ros import node_params
-from gearbox_sim.config import GearboxConfig, load_config
+from gearbox_sim.config import GearboxConfig, flatten, load_config
 from gearbox_sim.errors import ConfigError, IntegrationError
 from gearbox_sim.simulation.driver import LIVE_PARAMETERS, Simulation
 
@@ -32,7 +32,7 @@ def test_every_config_value_declared_with_live_set_of_the_simulation():
     """One spec per configuration value; read-only exactly where reconfigure refuses."""
     config = load_config()
     specs = {s.name: s for s in node_params.config_specs(config)}
-    flat = node_params.flatten(config.to_dict())
+    flat = flatten(config.to_dict())
     assert set(specs) == set(flat)
     for name, spec in specs.items():
         assert spec.read_only == (not name.startswith(LIVE_PARAMETERS)), name

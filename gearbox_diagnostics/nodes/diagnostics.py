@@ -37,6 +37,7 @@ from gearbox_diagnostics.pipeline.inputs import InputLog
 from gearbox_diagnostics.pipeline.monitor import (gear_status, monitor_from_parameters,
                                                   rules_from_parameters)
 from gearbox_diagnostics.pipeline.reader import PART_TOPICS, MessageReader
+from gearbox_sim.config.schema import ParameterSpec
 from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import messages
 from gearbox_sim.interfaces.messages import MessageError
@@ -70,7 +71,7 @@ DEFAULT_RULES = {
     "nb4": ("off", 3.0, 6.0),
 }
 
-_Spec = node_params.ParameterSpec
+_Spec = ParameterSpec
 
 
 def _channels_spec(gear, default):
@@ -165,7 +166,7 @@ def parameter_specs():
 
     Returns
     -------
-    list of gearbox_sim.ros.node_params.ParameterSpec
+    list of gearbox_sim.config.schema.ParameterSpec
         Name, default (:data:`DEFAULTS`), description, range, read-only flag.
     """
     return [spec for spec in PARAMETERS if not spec.name.startswith("channels.")]

@@ -38,6 +38,7 @@ from rclpy.task import Future
 
 from gearbox_sim.bag import BagWriter
 from gearbox_sim.bag.queued import QueuedWriter
+from gearbox_sim.config.schema import ParameterSpec
 from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import ros_types
 from gearbox_sim.ros import lifecycle, node_params, status
@@ -62,7 +63,7 @@ EPILOG = """parameters (--ros-args -p name:=value, defaults in config/recorder.y
   status_period     s between recorder statuses on /diagnostics (0 = none)
 """
 
-_Spec = node_params.ParameterSpec
+_Spec = ParameterSpec
 _COMPRESSIONS = ("zstd", "lz4", "none")
 #: the node's parameters (all read-only); config/recorder.yaml holds the same defaults
 PARAMETERS = (

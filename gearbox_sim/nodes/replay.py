@@ -31,6 +31,7 @@ from rclpy.parameter import Parameter
 from rclpy.task import Future
 
 from gearbox_sim.bag.playback import Playback, add_arguments, bag_topics
+from gearbox_sim.config.schema import ParameterSpec
 from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import ros_types
 from gearbox_sim.ros import lifecycle, node_params
@@ -41,7 +42,7 @@ DESCRIPTION = (
     "(rate factor, loop, topic selection and remapping, start offset, /clock)."
 )
 
-_Spec = node_params.ParameterSpec
+_Spec = ParameterSpec
 #: the node's parameters (all read-only); config/replay.yaml holds the same defaults
 PARAMETERS = (
     _Spec("bag", "", "bag folder or .mcap file", read_only=True),

@@ -65,7 +65,8 @@ from rclpy.qos_overriding_options import QoSOverridingOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
-from gearbox_sim.config import load_config
+from gearbox_sim.config import flatten, load_config
+from gearbox_sim.config.schema import ParameterSpec
 from gearbox_sim.errors import ConfigError, IntegrationError
 from gearbox_sim.interfaces import messages
 from gearbox_sim.interfaces.ros_types import message_class
@@ -105,27 +106,27 @@ examples:
 
 #: the node's own parameters (besides the configuration's)
 NODE_PARAMETERS = (
-    node_params.ParameterSpec(
+    ParameterSpec(
         "config_file", "", "YAML configuration (plain or simulator: ros__parameters: form) "
         "used as the base; empty = the embedded config/gearbox.yaml", read_only=True),
-    node_params.ParameterSpec(
+    ParameterSpec(
         "scenario", "", "named scenario applied on top of config_file (healthy, crack, "
         "crack-10um, crack-20um, healthy-10um, healthy-20um); empty = none", read_only=True),
-    node_params.ParameterSpec(
+    ParameterSpec(
         "real_time_factor", 1.0, "simulated seconds per wall-clock second; 0 = as fast as the "
         "subscribers acknowledge the chunks", 0.0, 1000.0),
-    node_params.ParameterSpec(
+    ParameterSpec(
         "publish_clock", False, "publish the simulated time on /clock (stamps then start at "
         "0)", read_only=True),
-    node_params.ParameterSpec(
+    ParameterSpec(
         "joint_state_rate", 20.0, "rate of /joint_states in simulated time (0 = off; at most "
         "one per chunk)", 0.0, 1000.0, read_only=True, unit="Hz"),
-    node_params.ParameterSpec(
+    ParameterSpec(
         "diagnostics_period", 1.0, "period of /diagnostics", 0.05, 60.0, read_only=True,
         unit="s"),
-    node_params.ParameterSpec(
+    ParameterSpec(
         "frame_id", "gearbox", "frame_id of the headers", read_only=True),
-    node_params.ParameterSpec(
+    ParameterSpec(
         "wait_for_subscribers", 0, "hold sample 0 until /gearbox/accelerometers has this many "
         "subscribers (0 = start at once)", 0, 1000, read_only=True),
 )
@@ -268,7 +269,7 @@ class SimulatorNode(Node):
             return
         if not changed:
             return
-        flat = node_params.flatten(self._sim.config.to_dict())
+        flat = flatten(self._sim.config.to_dict())
         items = [f"{k}={node_params.format_value(flat[k])}" for k in changed]
         self._revision += 1
         self._publish_scenario(items)

@@ -29,11 +29,7 @@ import array
 import dataclasses
 
 from gearbox_sim.config import flatten, schema
-from gearbox_sim.config.schema import ParameterSpec
 from gearbox_sim.errors import ConfigError
-
-__all__ = ["ParameterSpec", "coerce_numbers", "config_specs", "declare", "descriptor",
-           "flatten", "format_value", "plain"]
 
 
 def descriptor(spec):
