@@ -44,26 +44,6 @@ def bag_topics(path):
     return topics
 
 
-def add_arguments(parser):
-    """Add the playback options of the ``replay`` executable and ``gearbox play`` to a parser.
-
-    Here, not in the node, so that ``gearbox`` builds its parser without rclpy.
-    """
-    parser.add_argument("bag", nargs="?", help="bag folder or .mcap file (or -p bag:=...)")
-    parser.add_argument("-r", "--rate", type=float, help="rate factor (default 1)")
-    parser.add_argument("-l", "--loop", action="store_true", default=None,
-                        help="start again at the end")
-    parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
-    parser.add_argument("--remap", nargs="+", metavar="FROM:=TO",
-                        help="publish bag topic FROM on TO")
-    parser.add_argument("--start-offset", type=float, metavar="S",
-                        help="start this many seconds into the bag")
-    parser.add_argument("--clock", action="store_true", default=None,
-                        help="publish /clock with the bag time (for use_sim_time nodes)")
-    parser.add_argument("--wait-for-subscribers", type=float, metavar="S",
-                        help="wait up to S seconds for a subscriber on every topic")
-
-
 class Playback:
     """The messages of a bag, released on the schedule of their log times.
 

@@ -1,7 +1,7 @@
 """``gearbox play BAG``: publish a rosbag2 MCAP bag with its original timing (the replay node)."""
 
-from gearbox_sim.bag.playback import add_arguments
 from gearbox_sim.errors import ConfigError
+from gearbox_sim.ros.replay_options import add_arguments
 
 __all__ = ["HELP", "add_arguments", "run"]
 

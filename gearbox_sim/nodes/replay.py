@@ -30,11 +30,12 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.task import Future
 
-from gearbox_sim.bag.playback import Playback, add_arguments, bag_topics
+from gearbox_sim.bag.playback import Playback, bag_topics
 from gearbox_sim.config.schema import ParameterSpec
 from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import ros_types
 from gearbox_sim.ros import lifecycle, node_params
+from gearbox_sim.ros.replay_options import add_arguments
 from gearbox_sim.ros.topics import parse_remaps, publisher_qos
 
 DESCRIPTION = (
