@@ -44,6 +44,8 @@ PURE = LAYERS[:LAYERS.index("gearbox_sim.ros")]
 PURE_RCLPY = {"gearbox_sim.bag": ("rclpy.serialization",)}
 #: the only layer of gearbox_sim that may import gearbox_diagnostics
 COMPOSITION_ROOT = "gearbox_sim.app"
+#: layers of gearbox_sim that gearbox_diagnostics never imports (it builds on the pure ones)
+NOT_FOR_DIAGNOSTICS = ("gearbox_sim.nodes", "gearbox_sim.cli", "gearbox_sim.app")
 
 
 def _modules():
@@ -123,6 +125,9 @@ def test_imports_point_down_the_layers():
                     and mine != COMPOSITION_ROOT):
                 bad.append(f"{MODULES[module]}:{line}: only {COMPOSITION_ROOT} may import "
                            f"gearbox_diagnostics ({name})")
+            if module.startswith("gearbox_diagnostics") and theirs in NOT_FOR_DIAGNOSTICS:
+                bad.append(f"{MODULES[module]}:{line}: gearbox_diagnostics imports {name} "
+                           f"({theirs}: the simulator's nodes, commands and app are above it)")
     assert bad == [], "\n".join(bad)
 
 

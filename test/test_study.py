@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip("gearbox.msg")
 
-from gearbox_diagnostics.cli import study as cli_study  # noqa: E402
+from gearbox_sim.app import study as cli_study  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,5 @@
-"""The diagnostics' offline commands of ``gearbox`` (analyze, report, study).
+"""The diagnostics' offline commands of ``gearbox`` (analyze, report).
 
-May import the diagnostics' pure layers and the simulator's pure layers and CLIs.
+May import the diagnostics' layers below it, the simulator's pure layers and
+:mod:`gearbox_sim.ros`; never the simulator's nodes, commands or app.
 """

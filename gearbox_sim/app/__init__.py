@@ -1,4 +1,4 @@
-"""The composition root: the ``gearbox`` command dispatcher and ``bringup``.
+"""The composition root: the ``gearbox`` command dispatcher, ``bringup`` and the study.
 
 The only place where :mod:`gearbox_sim` imports :mod:`gearbox_diagnostics`.
 """

@@ -25,7 +25,7 @@ COMMANDS = {
     "report": "gearbox_diagnostics.cli.report",
     "play": "gearbox_sim.cli.play",
     "rebuild": "gearbox_sim.cli.rebuild",
-    "study": "gearbox_diagnostics.cli.study",
+    "study": "gearbox_sim.app.study",
 }
 
 
