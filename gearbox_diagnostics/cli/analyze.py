@@ -12,6 +12,7 @@ import json
 import sys
 
 from gearbox_diagnostics.dsp.indicators import INDICATORS
+from gearbox_diagnostics.dsp.streaming import MODES
 from gearbox_diagnostics.dsp.tsa import SignalError
 from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS, Analyzer
 from gearbox_diagnostics.pipeline.reader import read_bag, skip
@@ -36,7 +37,7 @@ def add_analysis_arguments(parser):
     """Add the options shared by ``analyze`` and ``report``."""
     parser.add_argument("--averages", type=int, default=50, metavar="N",
                         help="revolutions per synchronous average (default 50, as the paper)")
-    parser.add_argument("--mode", choices=("block", "sliding"), default="block",
+    parser.add_argument("--mode", choices=MODES, default="block",
                         help="non-overlapping averages or a sliding window (default block)")
     parser.add_argument("--hop", type=int, default=None, metavar="K",
                         help="sliding mode: revolutions between results (default N)")

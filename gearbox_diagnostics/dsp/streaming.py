@@ -47,6 +47,9 @@ import numpy as np
 from gearbox_diagnostics.dsp import tsa as _tsa
 from gearbox_diagnostics.dsp.tsa import SignalError
 
+#: averaging modes: non-overlapping blocks of N revolutions, or a window sliding by a hop
+MODES = ("block", "sliding")
+
 
 @dataclass
 class StreamCounters:
@@ -167,7 +170,7 @@ class StreamingTSA:
                  causal=False):
         if int(n_average) != n_average or n_average < 1:
             raise SignalError(f"n_average must be an integer >= 1, got {n_average!r}")
-        if mode not in ("block", "sliding"):
+        if mode not in MODES:
             raise SignalError(f"mode must be 'block' or 'sliding', got {mode!r}")
         if points_per_rev is None and teeth is None:
             raise SignalError("give points_per_rev, or teeth to choose it automatically")

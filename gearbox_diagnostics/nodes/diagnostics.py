@@ -32,6 +32,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from gearbox_diagnostics.condition import thresholds as th
 from gearbox_diagnostics.condition.staleness import StaleLimits
 from gearbox_diagnostics.dsp.indicators import INDICATORS
+from gearbox_diagnostics.dsp.streaming import MODES
 from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS, default_channels
 from gearbox_diagnostics.pipeline.inputs import InputLog
 from gearbox_diagnostics.pipeline.monitor import (gear_status, monitor_from_parameters,
@@ -86,7 +87,7 @@ def _threshold_specs(indicator):
     return (
         _Spec(f"{p}.kind", kind, f"rule of {indicator}: off, absolute (limits on the value) or "
               f"relative (limits on value / learned baseline)",
-              choices=("off", "absolute", "relative")),
+              choices=th.KINDS),
         _Spec(f"{p}.warn", warn, f"{indicator}: WARN at value (or ratio to the baseline) >= "
               f"this", 0.0, 1e12),
         _Spec(f"{p}.error", error, f"{indicator}: ERROR at value (or ratio to the baseline) >= "
@@ -98,7 +99,7 @@ def _threshold_specs(indicator):
 PARAMETERS = (
     _Spec("n_average", 50, "revolutions per synchronous average N", 1, 100000, True),
     _Spec("mode", "block", "averaging mode: block (non-overlapping averages) or sliding",
-          read_only=True, choices=("block", "sliding")),
+          read_only=True, choices=MODES),
     _Spec("hop", 0, "sliding mode: revolutions between results (0 = n_average)", 0, 100000,
           True),
     _Spec("period_tolerance", 0.25, "relative deviation of a pulse interval from the expected "

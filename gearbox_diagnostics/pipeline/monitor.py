@@ -33,6 +33,7 @@ from gearbox_diagnostics.condition import thresholds as th
 from gearbox_diagnostics.condition.gear_state import GearState
 from gearbox_diagnostics.condition.staleness import ShaftProgress, gear_stale_reason
 from gearbox_diagnostics.dsp.indicators import INDICATORS, TrendBaseline
+from gearbox_diagnostics.dsp.streaming import MODES
 from gearbox_diagnostics.dsp.tsa import SignalError
 from gearbox_diagnostics.pipeline.analysis import CHANNELS, Analyzer, GearSpec
 from gearbox_sim.errors import ConfigError
@@ -551,7 +552,7 @@ def monitor_from_parameters(p):
     for s in shafts:
         if s not in SHAFTS:
             raise ConfigError(f"gears.shafts: unknown shaft {s!r} (one of {', '.join(SHAFTS)})")
-    if p["mode"] not in ("block", "sliding"):
+    if p["mode"] not in MODES:
         raise ConfigError(f"mode must be 'block' or 'sliding', got {p['mode']!r}")
     gears, channels = [], {}
     for i, (z, s, m, off) in enumerate(zip(teeth, shafts, meshes, offsets)):

@@ -29,6 +29,9 @@ from gearbox_sim.bag.format import (RESERVE_NAME, bag_info, qos_profile, qos_yam
 from gearbox_sim.errors import BagError
 from gearbox_sim.interfaces import ros_types
 
+#: MCAP chunk compressions a bag can be written with
+COMPRESSIONS = ("zstd", "lz4", "none")
+
 
 @dataclass
 class _Topic:
@@ -135,7 +138,8 @@ class BagWriter:
             self._compression = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
                                  "none": CompressionType.NONE}[compression]
         except KeyError:
-            raise BagError(f"unknown compression {compression!r}: expected zstd, lz4 or none")
+            raise BagError(f"unknown compression {compression!r}: expected "
+                           f"{', '.join(COMPRESSIONS[:-1])} or {COMPRESSIONS[-1]}")
         self._chunk_size = int(chunk_size)
         self._split_size = split_size
         self._split_ns = None if split_duration is None else int(split_duration * 1e9)

@@ -38,6 +38,7 @@ from rclpy.task import Future
 
 from gearbox_sim.bag import BagWriter
 from gearbox_sim.bag.queued import QueuedWriter
+from gearbox_sim.bag.writer import COMPRESSIONS
 from gearbox_sim.config.schema import ParameterSpec
 from gearbox_sim.errors import ConfigError, GearboxError
 from gearbox_sim.interfaces import ros_types
@@ -64,7 +65,6 @@ EPILOG = """parameters (--ros-args -p name:=value, defaults in config/recorder.y
 """
 
 _Spec = ParameterSpec
-_COMPRESSIONS = ("zstd", "lz4", "none")
 #: the node's parameters (all read-only); config/recorder.yaml holds the same defaults
 PARAMETERS = (
     _Spec("output", "", "bag folder; empty: rosbag2_<date>-<time> in the working directory",
@@ -77,7 +77,7 @@ PARAMETERS = (
     _Spec("discovery_period", 0.5, "time between looks for new topics (0: only at start)",
           0.0, 60.0, True, "s"),
     _Spec("compression", "zstd", "MCAP chunk compression", read_only=True,
-          choices=_COMPRESSIONS),
+          choices=COMPRESSIONS),
     _Spec("chunk_size", 1 << 20, "uncompressed size of an MCAP chunk", 1024, 1 << 30, True,
           "bytes"),
     _Spec("split_size", 0, "size of an .mcap file before a split (0: no split)", 0, 1 << 62,
@@ -169,8 +169,9 @@ class RecorderNode(Node):
     # -- parameters --------------------------------------------------------------------
     def _declare(self):
         comp = node_params.declare(self, PARAMETERS)["compression"]
-        if comp not in _COMPRESSIONS:
-            raise ConfigError(f"compression {comp!r}: expected zstd, lz4 or none")
+        if comp not in COMPRESSIONS:
+            raise ConfigError(f"compression {comp!r}: expected {', '.join(COMPRESSIONS[:-1])} "
+                              f"or {COMPRESSIONS[-1]}")
 
     def _on_set(self, params):
         return SetParametersResult(
