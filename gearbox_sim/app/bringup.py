@@ -101,9 +101,9 @@ def condition_summary(bag_path):
 
 def _render_report(bag_path, out):
     """Run ``gearbox report`` on the bag if it is installed; return a line saying what."""
-    from gearbox_sim.app import gearbox as cli
+    from gearbox_sim.app.gearbox import load_command
 
-    module = cli._load("report")
+    module = load_command("report")
     if module is None:
         return "report: 'gearbox report' is not installed, skipped"
     import argparse

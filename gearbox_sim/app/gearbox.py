@@ -29,7 +29,8 @@ COMMANDS = {
 }
 
 
-def _load(name):
+def load_command(name):
+    """Return the module of a subcommand, or None when its package is not installed."""
     try:
         return importlib.import_module(COMMANDS[name])
     except ModuleNotFoundError as exc:
@@ -45,7 +46,7 @@ def build_parser():
         description="Gearbox vibration simulator and condition-monitoring toolkit (offline).")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
-        module = _load(name)
+        module = load_command(name)
         if module is None:
             continue
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
