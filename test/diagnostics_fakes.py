@@ -14,15 +14,18 @@ pitches after the pulse, the window the diagnostics attribute to tooth ``k`` of 
 
 import numpy as np
 
-from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS, SHAFT_BEARINGS
+from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS
 from gearbox_sim.sensors.chunk import ACCEL_CHANNELS, SHAFTS, SensorChunk
 
-#: tooth counts of gears 1..4
-Z1, Z2, Z3, Z4 = (g.teeth for g in DEFAULT_GEARS)
+# the layout is written out here, not taken from the library, so that a wrong mapping there
+# is caught by the tests instead of mirrored in their input
+#: tooth counts of gears 1..4 (the seed paper's gearbox)
+Z1, Z2, Z3, Z4 = 23, 45, 25, 47
 #: speed of each shaft over the input shaft's
 RATIOS = (1.0, Z1 / Z2, Z1 / Z2 * Z3 / Z4)
-#: shaft of each bearing 1..6
-BEARING_SHAFT = {b: s for s, bearings in SHAFT_BEARINGS.items() for b in bearings}
+#: shaft of each bearing 1..6 (each shaft on its own two bearings)
+BEARING_SHAFT = {1: "input", 2: "input", 3: "intermediate", 4: "intermediate", 5: "output",
+                 6: "output"}
 
 
 class SyntheticGearbox:

@@ -5,7 +5,6 @@ import json
 import numpy as np
 import pytest
 
-from gearbox_diagnostics.pipeline.analysis import DEFAULT_GEARS
 from gearbox_sim.sensors.chunk import SensorChunk
 
 pytest.importorskip("gearbox.msg")
@@ -18,7 +17,8 @@ from gearbox_sim.app.gearbox import main  # noqa: E402
 
 FS = 10000.0
 SPEEDS = (20.0, 20.0 * 23 / 45, 20.0 * 23 / 45 * 25 / 47)
-OFFSET = DEFAULT_GEARS[0].tooth_offset    # gear 1's attribution offset (last pitch of contact)
+#: gear 1's attribution offset: contact ratio - 1 (1.664, docs/physics-mesh.md), written out
+OFFSET = 0.664
 
 
 def chunks(duration=1.3, size=1000, nan_chunk=None):
