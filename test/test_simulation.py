@@ -259,3 +259,59 @@ def test_contact_loss_keeps_forces_compressive():
     losses = w["dissipation"] - w["friction"]
     # contact changes are kinks of the integrand too: same O(h) random walk as on the tables
     assert_allclose(dynamics.energy(sim.state, sim.model) - e0, total, atol=2e-3 * losses)
+
+
+def _changed(value):
+    """A nearby different value of a configuration value's type (a list: its first element)."""
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, int):
+        return value + 1
+    if isinstance(value, float):
+        return value * 1.001 if value else 1e-3
+    if isinstance(value, str):
+        return value + "x"
+    return [_changed(value[0])] + list(value[1:])
+
+
+#: valid changes of the read-only values whose nearby value is invalid on its own (a bound at
+#: the default, a whole number of steps per sample, the anti-alias cutoff below Nyquist - a
+#: live value, so only the read-only one is refused)
+OTHER_CHANGE = {
+    "gears.root_fillet_coefficient": {"gears.root_fillet_coefficient": 0.3},
+    "simulation.time_step": {"simulation.time_step": 1e-5},
+    "sensors.sample_rate": {"sensors.sample_rate": 25000.0,
+                            "sensors.accelerometer.anti_alias_cutoff_hz": 10000.0},
+}
+
+
+def test_reconfigure_refuses_every_read_only_value_and_applies_live_ones():
+    """The schema's read-only flags are what Simulation.reconfigure enforces, value by value."""
+    from gearbox_sim.config import flatten
+    from gearbox_sim.config.schema import spec
+
+    sim = Simulation(load_config(overrides=QUIET))
+    flat = flatten(sim.config.to_dict())
+    refused, untestable = [], set()
+    for key, value in flat.items():
+        if spec(key).live:
+            continue
+        try:
+            new = sim.config.replace(OTHER_CHANGE.get(key, {key: _changed(value)}))
+        except ConfigError:
+            untestable.add(key)
+            continue
+        with pytest.raises(ConfigError, match=f"cannot change {key} during a run"):
+            sim.reconfigure(new)
+        refused.append(key)
+    assert untestable == set(), untestable
+    assert {"gears.teeth", "material.youngs_modulus", "dynamics.bearing_stiffness",
+            "sensors.sample_rate", "sensors.seed", "simulation.time_step"} <= set(refused)
+    live = {"operating.load_torque": 160.0, "crack.length": 0.004, "errors.max_combined": 5e-6,
+            "friction.coefficient": 0.05, "sensors.accelerometer.noise_density": 1e-4,
+            "sensors.encoder.velocity_noise_density": 1e-5, "simulation.chunk_duration": 0.1,
+            "dynamics.speed_controller_bandwidth_hz": 4.0, "dynamics.contact_loss": True,
+            "scenario.name": "live"}
+    for key, value in live.items():
+        assert sim.reconfigure(sim.config.replace({key: value})) == [key]
+        assert flatten(sim.config.to_dict())[key] == value
