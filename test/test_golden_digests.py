@@ -4,6 +4,10 @@ The digests below were recorded from the code as it stood before the layout chan
 sub-packages by concern, one parameter schema, thin nodes), which must not change behaviour.
 A refactoring keeps both digests; a deliberate change of the physics, the sensors or the
 indicators changes them, and the commit that does so records the new values and says why.
+One such change so far: the analyze digest since the tooth-attribution offsets come from the
+computed contact ratios (1.66373 / 1.67770) instead of the rounded 1.664 / 1.678; only the
+``tooth_offset`` field of gears 1 and 3 differs (suspected teeth, confidences, indicators and
+counters are bit-identical). The bag digest is the one recorded before the change.
 
 The bag digest covers the decoded fields of every message (not the CDR bytes: rclpy leaves
 the alignment padding uninitialised, so two identical messages can serialize differently).
