@@ -107,3 +107,19 @@ def test_parameters_doc_and_embedded_yaml_are_up_to_date():
     for name in ("`dynamics.bearing_stiffness`", "`real_time_factor`", "`thresholds.fm4.warn`",
                  "`chunk_size`", "`clock_frequency`"):
         assert name in doc
+
+
+def test_help_text_lists_name_description_range_and_default():
+    """The --help paragraph of a parameter, as the recorder prints its table."""
+    from gearbox_sim.config.schema import ParameterSpec
+    from gearbox_sim.ros.node_params import help_text
+
+    specs = [ParameterSpec("flush_period", 1.0, "the longest a message waits", 0.01, 3600.0,
+                           True, "s"),
+             ParameterSpec("rate", 1.0, "rate factor", 0.001, 1000.0),
+             ParameterSpec("topics", None, "topics to record", read_only=True,
+                           type_name="string_array")]
+    assert help_text(specs).splitlines() == [
+        "  flush_period: the longest a message waits, s, [0.01, 3600] (default 1.0)",
+        "  rate: rate factor, [0.001, 1000] (default 1.0; live)",
+        "  topics: topics to record (default unset)"]

@@ -51,19 +51,6 @@ DESCRIPTION = (
     "-p regex:=...), topics appearing later included, zstd chunks, split by size/duration."
 )
 
-EPILOG = """parameters (--ros-args -p name:=value, defaults in config/recorder.yaml):
-  output            bag folder (default rosbag2_<date>-<time> in the working directory)
-  topics            topics to record (default: all)      regex / exclude: name filters
-  include_hidden    also hidden topics (a name part starting with '_')
-  discovery_period  s between looks for new topics (0 = only at start)
-  compression       zstd | lz4 | none     chunk_size: bytes per chunk
-  split_size        bytes per .mcap file (0 = no split)   split_duration: s (0 = no split)
-  flush_period      s: the longest a written message waits in the open chunk
-  queue_size, queue_bytes   bound of the writer queue (messages, bytes)
-  qos_depth         history depth of the subscriptions (0 = keep all: lossless)
-  status_period     s between recorder statuses on /diagnostics (0 = none)
-"""
-
 _Spec = ParameterSpec
 #: the node's parameters (all read-only); config/recorder.yaml holds the same defaults
 PARAMETERS = (
@@ -95,6 +82,8 @@ PARAMETERS = (
     _Spec("status_period", 1.0, "time between statuses on /diagnostics (0: none)", 0.0,
           3600.0, True, "s"),
 )
+EPILOG = ("parameters (--ros-args -p name:=value; defaults in config/recorder.yaml, all in "
+          "docs/parameters.md):\n" + node_params.help_text(PARAMETERS))
 #: name -> default of the parameters that have one
 DEFAULTS = {spec.name: spec.default for spec in PARAMETERS if spec.default is not None}
 

@@ -27,6 +27,7 @@ range of the elements, which the configuration checks.
 
 import array
 import dataclasses
+import textwrap
 
 from gearbox_sim.config import flatten, schema
 from gearbox_sim.errors import ConfigError
@@ -209,3 +210,30 @@ def format_value(value):
     if isinstance(value, bool):
         return "true" if value else "false"
     return repr(value) if isinstance(value, float) else str(value)
+
+
+def help_text(specs, width=99):
+    """Return the parameters of an executable's ``--help``: name, what it is, range, default.
+
+    Parameters
+    ----------
+    specs : iterable of ParameterSpec
+    width : int
+        Line width.
+
+    Returns
+    -------
+    str
+        One indented paragraph per parameter.
+    """
+    out = []
+    for spec in specs:
+        text = spec.description + (f", {spec.unit}" if spec.unit else "")
+        allowed = schema.range_text(spec)
+        if allowed:
+            text += f", {allowed}"
+        default = "unset" if spec.default is None else schema.value_text(spec.default)
+        text += f" (default {default}{'' if spec.read_only else '; live'})"
+        out.append(textwrap.fill(text, width, initial_indent=f"  {spec.name}: ",
+                                 subsequent_indent="      ", break_on_hyphens=False))
+    return "\n".join(out)
