@@ -218,3 +218,13 @@ def test_restart_starts_every_shaft_with_data_again():
         assert (x.gear, x.channel) == (y.gear, y.channel)
         assert_allclose(x.tsa, y.tsa, rtol=0, atol=0)
     assert all(c["gaps"] == 0 and c["rejected"] == 0 for c in an.counters.values())
+
+
+def test_gear_layout_is_the_simulated_gearbox():
+    """Gears 1..4 on input / intermediate / intermediate / output, meshes 1 1 2 2, bearings."""
+    from gearbox_diagnostics.pipeline.analysis import GEAR_MESHES, GEAR_SHAFTS, SHAFT_BEARINGS
+
+    assert GEAR_SHAFTS == ("input", "intermediate", "intermediate", "output")
+    assert GEAR_MESHES == (1, 1, 2, 2)
+    assert SHAFT_BEARINGS == {"input": (1, 2), "intermediate": (3, 4), "output": (5, 6)}
+    assert [g.teeth for g in DEFAULT_GEARS] == [23, 45, 25, 47]

@@ -33,13 +33,16 @@ from gearbox_diagnostics.dsp.streaming import StreamingTSA
 from gearbox_diagnostics.dsp.tsa import SignalError
 from gearbox_sim.config import GearboxConfig
 from gearbox_sim.model import dynamics, geometry
+from gearbox_sim.model.tooth_errors import MESH_GEARS
 from gearbox_sim.sensors.chunk import ACCEL_CHANNELS, SHAFTS
 
 #: shaft carrying each of the gears 1..4 (the two-stage layout of gearbox_sim.model.dynamics)
-GEAR_SHAFTS = ("input", "intermediate", "intermediate", "output")
+GEAR_SHAFTS = tuple(SHAFTS[s] for s in dynamics.GEAR_SHAFT)
 
-#: mesh of each of the gears 1..4 (gearbox_sim.model.geometry.meshes_from_config order)
-GEAR_MESHES = (1, 1, 2, 2)
+#: mesh (1, 2) of each of the gears 1..4 (gearbox_sim.model.tooth_errors.MESH_GEARS order,
+#: that of gearbox_sim.model.geometry.meshes_from_config)
+GEAR_MESHES = tuple(next(m + 1 for m, pair in enumerate(MESH_GEARS) if g in pair)
+                    for g in range(len(dynamics.GEAR_SHAFT)))
 
 #: bearings (1..6) of each shaft: those of the gears it carries (dynamics.BEARING_GEAR)
 SHAFT_BEARINGS = {s: tuple(b + 1 for b, g in enumerate(dynamics.BEARING_GEAR)

@@ -77,6 +77,9 @@ X1, Y1, XB1, YB1 = 6, 10, 14, 20
 BEARING_DOF = tuple(range(XB1, XB1 + 12))
 #: gear attached to each bearing (0-based gear index) under the one-shaft-two-bearings reading
 BEARING_GEAR = (0, 0, 1, 2, 3, 3)
+#: shaft of each gear (0 input, 1 intermediate, 2 output): gears 2 and 3 share the intermediate
+#: shaft, joined by its torsional stiffness
+GEAR_SHAFT = (0, 1, 1, 2)
 #: which gear angle each shaft's encoder and tachometer read: input gear 1, intermediate
 #: gear 2, output gear 4 (indices into the positions)
 SHAFT_DOF = (TH1, TH2, TH4)
