@@ -45,6 +45,16 @@ def changed_parameters(old, new):
     return sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
 
 
+def frozen_parameters(changed):
+    """Return those of the dotted names ``changed`` that may not change during a run."""
+    return [k for k in changed if not k.startswith(LIVE_PARAMETERS)]
+
+
+def needs_new_tables(changed):
+    """Return True if a change of the dotted names ``changed`` needs new mesh tables."""
+    return any(k.startswith(TABLE_PARAMETERS) for k in changed)
+
+
 def _default_tables(config):
     from gearbox_sim.model.mesh import build_mesh_tables
     return build_mesh_tables(config)
@@ -171,7 +181,7 @@ class Simulation:
             or the sample rate is too low for the new speed (nothing is applied then).
         """
         changed = changed_parameters(self.config, new_config)
-        frozen = [k for k in changed if not k.startswith(LIVE_PARAMETERS)]
+        frozen = frozen_parameters(changed)
         if frozen:
             raise ConfigError(f"cannot change {', '.join(frozen)} during a run (only "
                               f"{', '.join(p.rstrip('.') for p in LIVE_PARAMETERS)}); "
@@ -179,7 +189,7 @@ class Simulation:
         if not changed:
             return []
         tables = self._tables
-        if any(k.startswith(TABLE_PARAMETERS) for k in changed):
+        if needs_new_tables(changed):
             tables = self._mesh_builder(new_config)
         model = dynamics.model_from_config(new_config, tables, self._pitch_builder(new_config))
         old = self.model

@@ -10,7 +10,8 @@ thread (building them on the caller's thread would stall a paced stream; the tim
 import threading
 
 from gearbox_sim.errors import ConfigError
-from gearbox_sim.simulation.driver import LIVE_PARAMETERS, TABLE_PARAMETERS, changed_parameters
+from gearbox_sim.simulation.driver import (changed_parameters, frozen_parameters,
+                                           needs_new_tables)
 
 
 class TablePrefetcher:
@@ -110,10 +111,10 @@ class LiveChanges:
         """
         new = (self.pending or current).replace(changes)
         changed = changed_parameters(current, new)
-        frozen = [k for k in changed if not k.startswith(LIVE_PARAMETERS)]
+        frozen = frozen_parameters(changed)
         if frozen:
             raise ConfigError(f"cannot change {', '.join(frozen)} while running")
-        if self._tables is not None and any(k.startswith(TABLE_PARAMETERS) for k in changed):
+        if self._tables is not None and needs_new_tables(changed):
             self._tables.prefetch(new)
         self.pending = new
         return new
