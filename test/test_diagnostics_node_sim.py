@@ -66,8 +66,10 @@ def until_sim_time(ros_context, node, ex, clock, sim, t_end, also=lambda: False,
 def test_crack_from_the_start_flagged_with_tooth_11_within_60_s(ros_context):
     with running(ros_context, "crack") as (node, ex, res, clock, sim):
         def flagged():
+            # both outputs of the flagging average: the /diagnostics status and its
+            # GearCondition messages travel on different topics and may arrive in either order
             st = res.last_status("gear1")
-            return level(st) in (1, 2)
+            return level(st) in (1, 2) and any(m.status > 0 for m in res.gear("gear1"))
         until_sim_time(ros_context, node, ex, clock, sim, 60.0, flagged)
         assert sim.poll() is None, "the simulator stopped"
         st = res.last_status("gear1")
